@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.setup.stamp
 
-.PHONY: setup test test-fast run reproduce bench lint docs validation clean
+.PHONY: setup test test-fast run reproduce bench lint docs api validation clean
 
 setup: $(STAMP)
 
@@ -40,6 +40,11 @@ lint: setup
 # regenerate the key tables of docs/case-file.md from the schema in caudal/case.py
 docs: setup
 	$(BIN)/python -c "from caudal.case import write_schema_markdown as w; w('docs/case-file.md')"
+	$(BIN)/python -c "from caudal.motorfile import write_motor_markdown as w; w('docs/energy.md')"
+
+# regenerate docs/api.md from the docstrings of the Python API
+api: setup
+	$(BIN)/python -m caudal.apidoc docs/api.md
 
 # regenerate docs/validation.md from the validation functions (about two minutes)
 validation: setup

@@ -1,30 +1,50 @@
 """caudal: a swaying and yawing foil in 2-D potential flow, driven through compliant joints.
 
-The public entry points are :func:`load_case` (TOML case file -> validated
-:class:`caudal.case.Case`) and :func:`simulate` (case -> result object); both are imported lazily,
-so ``import caudal`` stays cheap.
+The Python API (``docs/api.md``)::
+
+    import caudal
+    result = caudal.run(st_te=0.25)          # or caudal.run("case.toml"), caudal.run({...})
+    print(result.C_T, result.C_T.unit)       # metrics carry their units
+    result.timeseries                        # an xarray.Dataset
+    result.write("results/my-run")           # the run folder of `caudal run`
+
+:func:`make_case` builds a validated :class:`caudal.case.Case` from keywords, a dict or a case
+file, :func:`run` simulates it into a :class:`caudal.api.Result`; :func:`load_case` and
+:func:`simulate` are the lower-level steps, :func:`unit` and :func:`long_name` read the registry
+of output quantities (:mod:`caudal.quantities`). Everything is imported lazily, so
+``import caudal`` stays cheap.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
-__all__ = ["__version__", "load_case", "simulate"]
+_LAZY = {
+    "run": "caudal.api", "make_case": "caudal.api", "Result": "caudal.api",
+    "Value": "caudal.api", "load_case": "caudal.case", "simulate": "caudal.simulation",
+    "unit": "caudal.quantities", "long_name": "caudal.quantities",
+}
+"""Public name -> module that defines it (imported on first use)."""
+
+__all__ = ["__version__", "run", "make_case", "Result", "Value", "load_case", "simulate", "unit",
+           "long_name"]
 
 if TYPE_CHECKING:  # pragma: no cover
+    from caudal.api import Result, Value, make_case, run
     from caudal.case import load_case
+    from caudal.quantities import long_name, unit
     from caudal.simulation import simulate
 
 
 def __getattr__(name: str) -> Any:
-    if name == "load_case":
-        from caudal.case import load_case
+    if name in _LAZY:
+        import importlib
 
-        return load_case
-    if name == "simulate":
-        from caudal.simulation import simulate
-
-        return simulate
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'caudal' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})

@@ -11,6 +11,16 @@ Every figure is measured against a baseline timed in the same run on the same ma
 - ``management_error_C_T``, ``management_error_C_P``: relative change of C_T and C_P that the
   management causes, on the default case (6 cycles) and after 20 cycles;
 - ``case_seconds``: wall time of one default flow case, after compilation;
+- ``coupled_cost_ratio``: CPU time of the default case with both joints free (coupled
+  foil-spring-water marching, :func:`caudal.joints.bench_coupled`) over the same case prescribed,
+  same steps, 4 cycles, best of three alternated runs (target <= 1.5);
+- ``run_seconds``: wall time of ``caudal run`` of the default case into a new folder, end to end
+  (a subprocess: interpreter start, imports, the case, every file and figure; the compiled
+  kernels' cache warm), best of three;
+- ``design_seconds``: wall time of :func:`caudal.drive.design_joint` for one joint of the
+  default case with its example motor, every scheme priced in battery energy (the slower of
+  the two joints, best of several calls), beside ``design_seconds_mechanical``, the same
+  without a motor;
 - ``reproduce_seconds``: wall time of ``caudal reproduce`` into a new folder (a subprocess);
 - ``large_wake_speedup``, ``large_wake_max_rel_error``: the tree code against the compiled direct
   sum at N = 20000 on a wake-like distribution (and on a random cloud), and the measured crossover.
@@ -237,6 +247,38 @@ def bench_case(repeats: int = 3) -> dict[str, Any]:
             "vortices": flow.n_vortices}
 
 
+def bench_design(repeats: int = 5) -> dict[str, Any]:
+    """One joint's drive design on the default case's loads, with and without a motor."""
+    from caudal.case import HarmonicMotion, default_case
+    from caudal.drive import design_joint
+    from caudal.metrics import last_cycles
+    from caudal.paper.savings import example_motor
+    from caudal.simulation import simulate
+
+    case = default_case()
+    result = simulate(case)
+    assert isinstance(case.motion, HarmonicMotion)
+    win = last_cycles(result.flow.time, case.motion.period, 1).index
+    t = result.flow.time[win]
+    joints = (("lateral", result.flow.heave[win], result.actuator_force[win], "sway"),
+              ("rotational", result.flow.pitch[win], result.actuator_moment[win], "yaw"))
+    out: dict[str, Any] = {"design_seconds": 0.0, "design_seconds_mechanical": 0.0}
+    for dof, x, f, joint in joints:
+        motor = example_motor(joint)
+
+        def with_motor(x: Any = x, f: Any = f, dof: str = dof, motor: Any = motor) -> object:
+            return design_joint(t, x, f, dof=dof, motor=motor)
+
+        def without(x: Any = x, f: Any = f, dof: str = dof) -> object:
+            return design_joint(t, x, f, dof=dof)
+
+        timed, plain = _best(with_motor, repeats), _best(without, repeats)
+        out[f"{joint}_seconds"] = timed
+        out["design_seconds"] = max(out["design_seconds"], timed)
+        out["design_seconds_mechanical"] = max(out["design_seconds_mechanical"], plain)
+    return out
+
+
 def bench_management_default() -> dict[str, Any]:
     """C_T, C_P of the default case without management (for the management error)."""
     flow, t, _ = _timed_run(6, False)
@@ -283,10 +325,32 @@ def bench_crossover(sizes: tuple[int, ...] = (250, 500, 750, 1000, 1500, 2000, 3
     return out
 
 
+def bench_run(repeats: int = 3, timeout: float = 300.0) -> dict[str, Any]:
+    """Wall time of ``caudal run`` (default case, no animation) end to end, best of ``repeats``
+    after one warm-up run that fills the compiled-kernel cache."""
+    cmd = [sys.executable, "-m", "caudal", "run", "--no-progress", "--out"]
+    times = []
+    with tempfile.TemporaryDirectory(prefix="caudal-bench-") as tmp:
+        for k in range(max(1, repeats) + 1):
+            t0 = time.perf_counter()
+            try:
+                proc = subprocess.run([*cmd, os.path.join(tmp, f"run{k}")], capture_output=True,
+                                      text=True, timeout=timeout, check=False)
+            except subprocess.TimeoutExpired:
+                return {"run_seconds": None, "note": f"timed out after {timeout:.0f} s"}
+            if proc.returncode != 0:
+                tail = (proc.stderr.strip().splitlines() or ["?"])[-1]
+                return {"run_seconds": None,
+                        "note": f"caudal run failed (exit {proc.returncode}): {tail}"}
+            times.append(time.perf_counter() - t0)
+    return {"run_seconds": min(times[1:]), "runs": times[1:],
+            "note": "caudal run --out <new folder>, default case, warm cache"}
+
+
 def bench_reproduce(timeout: float = 900.0) -> dict[str, Any]:
     """Wall time of ``caudal reproduce`` into a fresh temporary folder (all its cases run)."""
-    if importlib.util.find_spec("caudal.reproduce") is None:
-        return {"reproduce_seconds": None, "note": "caudal.reproduce does not exist: skipped"}
+    if importlib.util.find_spec("caudal.paper") is None:
+        return {"reproduce_seconds": None, "note": "caudal.paper does not exist: skipped"}
     with tempfile.TemporaryDirectory(prefix="caudal-bench-") as tmp:
         out_dir = os.path.join(tmp, "paper")
         cmd = [sys.executable, "-m", "caudal", "reproduce", "--out", out_dir, "--no-progress"]
@@ -333,6 +397,19 @@ def run_benchmarks(settings: BenchSettings | None = None,
     case = bench_case()
     res["case_seconds"] = case["case_seconds"]
     res["case"] = case
+    say("drive design of one joint")
+    design = bench_design(max(3, st.repeats // 4))
+    res.update(design_seconds=design["design_seconds"],
+               design_seconds_mechanical=design["design_seconds_mechanical"])
+    say("caudal run, end to end")
+    run = bench_run(2 if st.repeats < 10 else 3)
+    res["run_seconds"] = run["run_seconds"]
+    res["run_note"] = run["note"]
+    say("free joints (coupled foil-spring-water) against prescribed")
+    from caudal.joints import bench_coupled
+
+    res["coupled"] = bench_coupled(repeats=max(1, min(3, st.repeats)))
+    res["coupled_cost_ratio"] = res["coupled"]["coupled_cost_ratio"]
     say("20 cycles, wake management on")
     on = bench_cycles(True)
     res["cycles_managed"] = on
@@ -371,6 +448,10 @@ def _g(x: Any, fmt: str = ".3g") -> str:
     return "-" if x is None else format(x, fmt)
 
 
+def _ms(seconds: float | None) -> str:
+    return _g(None if seconds is None else 1e3 * seconds)
+
+
 def format_report(res: dict[str, Any]) -> str:
     """The figures as a short plain-text table."""
     m = res["machine"]
@@ -386,6 +467,13 @@ def format_report(res: dict[str, Any]) -> str:
                 if "wake_sums_seconds_threads" in res else ""),
              f"case_seconds       {_g(res['case_seconds'])} s  (default case, "
              f"{res['case']['vortices']} vortices at the end)",
+             f"design_seconds     {_ms(res.get('design_seconds'))} ms  (one joint, every "
+             f"scheme with the example motor; {_ms(res.get('design_seconds_mechanical'))} ms "
+             "without a motor)",
+             f"run_seconds        {_g(res.get('run_seconds'))} s  "
+             f"({res.get('run_note', 'not measured')})",
+             f"coupled_cost_ratio {_g(res.get('coupled_cost_ratio'))}  (both joints free / "
+             "prescribed, same steps; target <= 1.5)",
              f"cycle_time_ratio   {_g(res['cycle_time_ratio'])}  (20 / 10 cycles, management on; "
              f"{_g(res['cycles_managed']['seconds_20'])} s for 20 cycles, "
              f"{res['cycles_managed']['vortices_20']} vortices)"]

@@ -53,7 +53,18 @@ __all__ = [
 ]
 
 KINDS = ("harmonic", "impulsive")
+NACA_MAX_THICKNESS = 0.2
+"""Largest foil.thickness with profile = "naca" (caudal.flow.naca.MAX_THICKNESS)."""
 MIN_STEPS_PER_CYCLE = 20
+MAGNITUDE = (1e-6, 1e6)
+"""Smallest and largest magnitude of a non-zero float key (in its SI unit; angles and times
+excepted, and non-dimensional keys have only the upper bound). Within it the results were
+checked to be scale-free (C_T, St_TE unchanged to 4 digits for speed or chord alone from 1e-6 to
+1e6, within 1 % with speed, chord, density and mass all at ends of the range); far beyond,
+absolute tolerances of the solver and overflowing products (rho U^3 c, a^n of the map's series)
+make them wrong or non-finite."""
+TIME_MAGNITUDE = (1e-15, 1e15)
+"""The same for times [s] (a small time step is refused by :mod:`caudal.limits` instead)."""
 """Fewest time steps per motion cycle accepted, whether given directly or through a time step."""
 
 
@@ -131,6 +142,9 @@ class Key:
         Motion kinds (``motion.kind``) the key applies to.
     shown : str or None
         How to show the default in the docs, when ``repr`` is not the clearest.
+    scaled : bool
+        Whether the magnitude limits :data:`MAGNITUDE` apply (False for keys whose natural
+        values lie outside them, e.g. a viscosity, or a motor's rotor inertia).
     """
 
     type: type
@@ -140,6 +154,7 @@ class Key:
     doc: str
     kinds: tuple[str, ...] = KINDS
     shown: str | None = None
+    scaled: bool = True
 
 
 @dataclass(frozen=True)
@@ -167,15 +182,26 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "fluid": {
         "density": Key(float, 1000.0, _POSITIVE, "kg/m^3", "Fluid density rho."),
         "speed": Key(float, 0.4, _POSITIVE, "m/s", "Forward speed U of the foil (fluid at rest)."),
+        "viscosity": Key(
+            float,
+            1.0e-6,
+            _range(1e-8, 1e-2),
+            "m^2/s",
+            "Kinematic viscosity nu (water at 20 C); used only by physics.viscous_drag. "
+            "From 1e-8 (far below any liquid's) to 1e-2 (a heavy oil).",
+            scaled=False,
+        ),
     },
     "foil": {
         "chord": Key(float, 0.1, _POSITIVE, "m", "Chord length c."),
         "thickness": Key(
             float,
             0.12,
-            _range(0, 0.5, hi_open=True),
+            Check(lambda v: v == 0 or 1e-6 <= v < 0.5, "in [0, 0.5), 0 or >= 1e-06"),
             "-",
-            "Maximum thickness / chord of the symmetric Joukowski profile (0 = flat plate).",
+            "Maximum thickness / chord of the symmetric section (0 = flat plate); at most 0.2 "
+            'with profile = "naca". A non-zero thickness below 1e-6 is refused: the map\'s '
+            "parameters cannot be solved for it (and it is a flat plate to the method).",
         ),
         "pivot": Key(
             float,
@@ -199,6 +225,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
             _ANY,
             "m",
             "Centre of mass x_G along the body axis, measured from the pivot, positive forward.",
+        ),
+        "profile": Key(
+            str,
+            "joukowski",
+            _choice("joukowski", "naca"),
+            "-",
+            "Section shape: a symmetric Joukowski profile, or the NACA 00tt section (closed "
+            "trailing edge) by a fitted conformal map (caudal/flow/naca.py).",
         ),
     },
     "motion": {
@@ -272,19 +306,52 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "core_radius": Key(
             float,
             0.02,
-            _range(0, 0.5, lo_open=True, hi_open=True),
+            _range(1e-4, 0.2),
             "-",
-            "Vortex-blob core radius / chord (desingularised kernel).",
+            "Vortex-blob core radius / chord (desingularised kernel). Limited to [1e-4, 0.2]: "
+            "below, the sums approach point vortices, whose close encounters are singular (with "
+            "a release fraction of 1e-12 a core of 1e-12 gave C_P 113 instead of 0.57); above, "
+            "the smeared wake shifts C_T by more than 1 % (+6 % at 0.49).",
         ),
         "release_fraction": Key(
             float,
             0.3,
-            _range(0, 2, lo_open=True),
+            _range(0.1, 1),
             "-",
             "Each new wake vortex is released this fraction of (speed at which fluid leaves the "
-            "trailing edge x time step) behind the edge, along the cusp (see docs/theory.md).",
+            "trailing edge x time step) behind the edge, along the cusp (see docs/theory.md). "
+            "Limited to [0.1, 1], where C_T stays within 17 % of its value at 0.3 (default case): "
+            "nearer the cusp, where the mapped velocity is singular, the new vortices are flung "
+            "away (C_T 0.18 at 0.01, 0.09 at 1e-6, against 0.44).",
         ),
         "wake_merge": Key(bool, True, _BOOL, "-", "Merge old far-wake vortices to save time."),
+        "wake_method": Key(
+            str,
+            "auto",
+            _choice("auto", "direct", "tree"),
+            "-",
+            "How the wake's mutual velocities are summed: direct pair sums, the tree code, or "
+            "auto (direct below 2000 vortices, the tree above; docs/performance.md).",
+        ),
+        "threads": Key(
+            int,
+            1,
+            _range(1, 256),
+            "-",
+            "Threads of the direct wake sum (used from 1000 vortices). A sweep's pool already "
+            "fills the cores with one case per worker.",
+        ),
+    },
+    "physics": {
+        "viscous_drag": Key(
+            bool,
+            False,
+            _BOOL,
+            "-",
+            "Add the section's quasi-steady profile drag at the instantaneous Reynolds number "
+            "(fluid.viscosity) along the foil's motion; it lowers the thrust and its power is "
+            "charged to the drives (caudal/flow/drag.py). Off: inviscid flow.",
+        ),
     },
 }
 """section -> key -> :class:`Key`. The single source of truth for the case file."""
@@ -323,10 +390,13 @@ class Fluid:
         rho [kg/m^3].
     speed : float
         Forward speed U of the foil [m/s]; the fluid is at rest at infinity.
+    viscosity : float
+        Kinematic viscosity nu [m^2/s] (only the optional viscous drag uses it).
     """
 
     density: float
     speed: float
+    viscosity: float = 1.0e-6
 
 
 @dataclass(frozen=True)
@@ -347,6 +417,8 @@ class Foil:
         I_zz about the pivot [kg m^2/m].
     x_cg : float
         x_G [m], centre of mass along the body axis from the pivot, positive forward.
+    profile : str
+        ``"joukowski"`` or ``"naca"`` (NACA 00tt section, closed trailing edge).
     """
 
     chord: float
@@ -355,6 +427,7 @@ class Foil:
     mass: float
     inertia: float
     x_cg: float
+    profile: str = "joukowski"
 
     @property
     def pivot_distance(self) -> float:
@@ -444,6 +517,10 @@ class Numerics:
         Release position of new vortices [-] (see docs/conventions.md).
     wake_merge : bool
         Whether far-wake vortices may be merged.
+    wake_method : str
+        ``"auto"``, ``"direct"`` or ``"tree"``: how the wake sums are computed.
+    threads : int
+        Threads of the direct wake sum.
     specified : tuple of (str, object)
         The ``[numerics]`` keys as the case gave them (defaults filled in).
     """
@@ -457,7 +534,22 @@ class Numerics:
     core_radius: float
     release_fraction: float
     wake_merge: bool
+    wake_method: str
+    threads: int
     specified: Specified
+
+
+@dataclass(frozen=True)
+class Physics:
+    """Optional physics beyond the inviscid model; every option is off by default.
+
+    Attributes
+    ----------
+    viscous_drag : bool
+        Quasi-steady profile drag of the section (:mod:`caudal.flow.drag`).
+    """
+
+    viscous_drag: bool = False
 
 
 @dataclass(frozen=True)
@@ -471,6 +563,19 @@ class Case:
     foil: Foil
     motion: HarmonicMotion | ImpulsiveMotion
     numerics: Numerics
+    drive: tuple[tuple[str, Any], ...] = ()
+    """``(("sway", Motor), ("yaw", Motor))``: the optional ``[drive.*]`` motor tables
+    (:mod:`caudal.motorfile`); the physics never reads them, the spring design prices them."""
+    joints: tuple[Any, ...] = ()
+    """The free joints (:class:`caudal.joints.JointSpec`) of ``[joints.*]``; empty when every
+    joint follows ``[motion]`` (the default)."""
+    physics: Physics = Physics()
+    """The optional physics of ``[physics]`` (all off by default)."""
+
+    @property
+    def motors(self) -> dict[str, Any]:
+        """``{"sway": Motor, "yaw": Motor}`` for the joints that have a ``[drive.*]`` table."""
+        return dict(self.drive)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Every key of the case, defaults filled in, as plain TOML-writable values.
@@ -479,12 +584,20 @@ class Case:
         gave (or the default key) is written, so derived values (frequency, theta0) are not
         repeated here; see :meth:`derived`.
         """
-        return {
+        out: dict[str, dict[str, Any]] = {
             "fluid": {f.name: getattr(self.fluid, f.name) for f in fields(self.fluid)},
             "foil": {f.name: getattr(self.foil, f.name) for f in fields(self.foil)},
             "motion": dict(self.motion.specified),
             "numerics": dict(self.numerics.specified),
+            "physics": {f.name: getattr(self.physics, f.name) for f in fields(self.physics)},
         }
+        if self.drive:  # absent when not given, so that cases without motors keep their keys
+            from caudal.motorfile import motor_to_dict
+
+            out["drive"] = {name: motor_to_dict(motor) for name, motor in self.drive}
+        if self.joints:  # absent when every joint is prescribed
+            out["joints"] = {j.name: j.to_dict() for j in self.joints}
+        return out
 
     def to_toml(self) -> str:
         """:meth:`to_dict` as TOML text."""
@@ -573,11 +686,18 @@ def _coerce(dotted: str, key: Key, value: Any) -> Any:
         if key.type is str:
             raise CaseError(dotted, f"must be one of {key.check.text} (got {_show(out)})")
         raise CaseError(dotted, f"must be {key.check.text} (got {_show(value)})")
+    low, high = TIME_MAGNITUDE if key.unit == "s" else MAGNITUDE
+    if key.unit == "-":  # a ratio may be as small as it likes (h_star = 1e-200: no sway)
+        low = 0.0
+    if (key.type is float and key.scaled and key.unit != "deg" and out != 0
+            and not low <= abs(out) <= high):
+        raise CaseError(dotted, f"must be {key.check.text} and between {low:g} and {high:g} in "
+                        f"magnitude (got {_show(value)}); beyond, the results are not reliable")
     return out
 
 
 def _unknown_section(name: str) -> CaseError:
-    allowed = ", ".join(f"[{s}]" for s in SCHEMA)
+    allowed = ", ".join([f"[{s}]" for s in SCHEMA] + ["[drive.sway]", "[drive.yaw]"])
     return CaseError(name, f"unknown section; allowed: {allowed}")
 
 
@@ -642,7 +762,7 @@ def _resolve_harmonic(
     from caudal.flow.kinematics import resolve_harmonic
 
     h0 = motion["h0"] if "h0" in motion else motion["h_star"] * foil.chord
-    phase = math.radians(motion["phase_deg"])
+    phase = math.radians(math.fmod(motion["phase_deg"], 360.0))  # fmod is exact: 1e300 works
     yaw = {"alpha0": math.radians(motion["alpha0_deg"])} if "alpha0_deg" in motion else {
         "theta0": math.radians(motion["theta0_deg"])
     }
@@ -655,8 +775,10 @@ def _resolve_harmonic(
     except CaseError:
         raise
     except (ValueError, ArithmeticError) as exc:
+        # math's OverflowError carries (errno, text): show the text only
+        why = exc.args[1] if len(exc.args) == 2 and isinstance(exc.args[0], int) else exc
         raise CaseError(
-            f"motion.{freq_key}", f"cannot be met with the other [motion] values ({exc})"
+            f"motion.{freq_key}", f"cannot be met with the other [motion] values ({why})"
         ) from exc
     frequency, theta0 = float(frequency), float(theta0)
     if not (math.isfinite(frequency) and frequency > 0):
@@ -706,21 +828,40 @@ def case_from_dict(data: Mapping[str, Any]) -> Case:
     """
     if not isinstance(data, Mapping):
         raise CaseError("<case>", f"must be a table of sections (got {_typename(data)})")
+    drive: tuple[tuple[str, Any], ...] = ()
+    if "drive" in data:  # motor tables, validated by caudal.motorfile
+        from caudal.motorfile import drive_from_dict
+
+        drive = drive_from_dict(data["drive"])
+        data = {name: value for name, value in data.items() if name != "drive"}
+    joints_data = data.get("joints")
+    data = {name: value for name, value in data.items() if name != "joints"}
     for section in data:
         if section not in SCHEMA:
             raise _unknown_section(str(section))
     kind = _kind_of(data)
     vals = {section: _section_values(data, section, kind) for section in SCHEMA}
+    joints: tuple[Any, ...] = ()
+    if joints_data is not None:  # free joints, validated by caudal.joints
+        from caudal.joints import joints_from_dict
+
+        joints = joints_from_dict(joints_data, kind)
 
     fluid = Fluid(**vals["fluid"])
     foil = Foil(**vals["foil"])
+    if foil.profile == "naca" and foil.thickness > NACA_MAX_THICKNESS:
+        raise CaseError("foil.thickness", f'must be <= {NACA_MAX_THICKNESS:g} with profile = '
+                        f'"naca" (got {foil.thickness!r}): the fitted map is not accurate beyond')
     num = vals["numerics"]
     motion: HarmonicMotion | ImpulsiveMotion
     if kind == "harmonic":
         if "cycles" in num:  # static check first: needs no kinematics
             _check_average(num, num["cycles"], "cycles")
-        h0, theta0, frequency, phase = _resolve_harmonic(fluid, foil, vals["motion"])
-        motion = HarmonicMotion(h0, theta0, frequency, phase, tuple(vals["motion"].items()))
+        from caudal.joints import motion_values
+
+        resolve, given_motion = motion_values(vals["motion"], data.get("motion", {}), joints)
+        h0, theta0, frequency, phase = _resolve_harmonic(fluid, foil, resolve)
+        motion = HarmonicMotion(h0, theta0, frequency, phase, tuple(given_motion.items()))
         period = 1.0 / frequency
         duration = num["cycles"] * period if "cycles" in num else num["duration"]
         if "steps_per_cycle" in num:
@@ -770,7 +911,7 @@ def case_from_dict(data: Mapping[str, Any]) -> Case:
         specified=tuple(num.items()),
         **plain,
     )
-    return Case(fluid, foil, motion, numerics)
+    return Case(fluid, foil, motion, numerics, drive, joints, Physics(**vals["physics"]))
 
 
 def default_case() -> Case:
@@ -812,20 +953,63 @@ def load_case(path: str | Path | None = None, overrides: Iterable[str] = ()) -> 
     Returns
     -------
     Case
+
+    Raises
+    ------
+    TypeError
+        If ``path`` is not a str, a path or None, or ``overrides`` is a single string or not an
+        iterable of strings.
+    caudal.errors.CaseError
+        If the file or an override is invalid.
     """
+    if path is not None and not isinstance(path, str | Path):
+        raise TypeError(f"load_case() path must be a str, a pathlib.Path or None (the default "
+                        f"case), got {type(path).__name__}")
+    overrides = _override_list(overrides)
     data: dict[str, Any] = {} if path is None else read_case_file(path)
     return case_from_dict(apply_overrides(data, overrides))
+
+
+def _override_list(overrides: object) -> list[str]:
+    """The overrides as a list of strings; TypeError for a bare string or other types."""
+    if isinstance(overrides, str | bytes):
+        raise TypeError(f"load_case() overrides must be a list of 'section.key=value' strings, "
+                        f"got a single string; write overrides=[{overrides!r}]")
+    if not isinstance(overrides, Iterable):
+        raise TypeError(f"load_case() overrides must be a list of 'section.key=value' strings, "
+                        f"got {type(overrides).__name__}")
+    items = list(overrides)
+    for item in items:
+        if not isinstance(item, str):
+            raise TypeError(f"load_case() overrides must be strings 'section.key=value', got "
+                            f"{type(item).__name__} {item!r}")
+    return items
 
 
 def _lookup(dotted: str) -> tuple[str, str, Key]:
     section, sep, name = dotted.partition(".")
     if not sep or not name:
         raise CaseError(dotted or "<override>", "expected section.key, e.g. motion.st_te")
+    if section == "drive":  # drive.sway.KEY, drive.yaw.KEY (caudal.motorfile)
+        from caudal.motorfile import lookup_motor_key
+
+        return section, name, lookup_motor_key(dotted)
     if section not in SCHEMA:
         raise _unknown_section(section)
     if name not in SCHEMA[section]:
         raise _unknown_key(section, name, None)
     return section, name, SCHEMA[section][name]
+
+
+def key_of(dotted: str) -> Key:
+    """The :class:`Key` of a dotted case key (``motion.st_te``, ``drive.sway.span``).
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        For an unknown section or key, naming it.
+    """
+    return _lookup(dotted)[2]
 
 
 def apply_values(data: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str, Any]:
@@ -837,7 +1021,19 @@ def apply_values(data: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str
     """
     out: dict[str, Any] = copy.deepcopy(dict(data))
     for dotted, value in values.items():
+        if dotted.startswith("joints."):  # [joints.*] tables (caudal.joints)
+            from caudal.joints import set_joint_value
+
+            set_joint_value(out, dotted, value)
+            continue
         section, name, _ = _lookup(dotted)
+        if section == "drive":
+            joint, _, key = name.partition(".")
+            drive = out.setdefault("drive", {})
+            if not isinstance(drive, dict) or not isinstance(drive.setdefault(joint, {}), dict):
+                raise CaseError(f"drive.{joint}", "must be a table [drive.sway] or [drive.yaw]")
+            drive[joint][key] = value
+            continue
         table = out.setdefault(section, {})
         if not isinstance(table, dict):
             raise CaseError(section, f"must be a table [{section}] (got {_typename(table)})")
@@ -852,6 +1048,9 @@ def apply_values(data: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str
 def _parse_text(dotted: str, key: Key, text: str) -> Any:
     """Parse one override value according to the schema type of its key."""
     text = text.strip()
+    if dotted.startswith("drive.") and dotted.endswith(".gear_ratio") and text in (
+            "optimal", '"optimal"', "'optimal'"):
+        return "optimal"
     if key.type is str:
         if len(text) >= 2 and text[0] == text[-1] and text[0] in "\"'":
             text = text[1:-1]
@@ -884,7 +1083,12 @@ def apply_overrides(data: Mapping[str, Any], items: Iterable[str]) -> dict[str, 
             raise CaseError(
                 dotted or "<override>", "expected section.key=value, e.g. motion.st_te=0.25"
             )
-        _, _, key = _lookup(dotted)
+        if dotted.startswith("joints."):  # [joints.*] tables (caudal.joints)
+            from caudal.joints import joint_key
+
+            key = joint_key(dotted)
+        else:
+            _, _, key = _lookup(dotted)
         values[dotted] = _parse_text(dotted, key, text)
     return apply_values(data, values)
 
@@ -905,7 +1109,12 @@ def _default_text(key: Key) -> str:
 
 def schema_markdown() -> str:
     """Markdown tables of every case-file key; ``docs/case-file.md`` contains this text."""
-    lines: list[str] = []
+    lines: list[str] = [
+        f"Every non-zero number with a unit other than an angle must also lie between "
+        f"{MAGNITUDE[0]:g} and {MAGNITUDE[1]:g} in magnitude (SI units; times [s] between "
+        f"{TIME_MAGNITUDE[0]:g} and {TIME_MAGNITUDE[1]:g}), and a non-dimensional one below "
+        f"{MAGNITUDE[1]:g}: within, the results are scale-free to 1 %; far beyond, absolute "
+        "tolerances and overflowing products make them wrong.", ""]
     for section, keys in SCHEMA.items():
         lines += [f"### `[{section}]`", ""]
         with_kind = any(k.kinds != KINDS for k in keys.values())

@@ -2,15 +2,20 @@
 
 Subcommands::
 
-    caudal run [CASE.toml] [--out DIR] [--set section.key=value ...] [--no-progress]
-    caudal spring LOADS.csv [--dof lateral|rotational] [--json]
+    caudal run [CASE.toml] [--out DIR] [--set section.key=value ...] [--no-progress] [--animate]
+    caudal spring LOADS.csv [--dof lateral|rotational] [--motor MOTOR.toml] [--json] ...
     caudal sweep SWEEP.toml --out DIR [--jobs N | --dask-workers N | --scheduler ADDRESS]
     caudal plot map DIR [--x AXIS] [--y AXIS] [--z VARIABLE] [--at AXIS=VALUE] [--out FILE]
+    caudal plot run DIR [--dpi N]
     caudal bench [--json FILE] [--quick] [--no-reproduce]
 
 Exit status: 0 on success; 2 for invalid input (a bad case file, override, CSV or output folder),
 reported as one line ``caudal: error: ...`` on stderr before any computation, with nothing written;
-3 when a simulation diverges; 130 when interrupted (``caudal sweep`` keeps its finished cases).
+3 when a simulation diverges or fails a run check (:mod:`caudal.checks`); 130 when interrupted
+(``caudal sweep`` keeps its finished cases), 143 after SIGTERM during ``caudal run`` (its partial
+folder removed). An operating-system error (a folder that cannot be written) also gives 2.
+``caudal run`` refuses a case whose estimated steps, memory or time exceed the limits of
+:mod:`caudal.limits` (exit 2) unless given ``--force``.
 Other subcommands register themselves in :func:`build_parser`.
 """
 
@@ -19,8 +24,11 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import math
+import signal
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -76,23 +84,55 @@ def _run(args: argparse.Namespace) -> int:
 
     case = load_case(args.case, args.overrides)
     name = args.case.stem if args.case else "default"
-    out = Path(args.out) if args.out else Path("results") / name
-    check_output_dir(out)
+    out = check_output_dir(args.out if args.out is not None else Path("results") / name)
+    if not args.force:
+        from caudal.limits import check_limits
+
+        check_limits(case)
 
     from caudal.simulation import simulate
 
     show = not args.no_progress and sys.stderr.isatty()
     progress, close = _progress_bar(show)
-    try:
-        result = simulate(case, progress=progress)
-    finally:
-        close()
-    write_run(result, out, animation=not args.no_animation)
+    from caudal.plotworker import PlotWorker
+
+    # the figures' process imports matplotlib while this one simulates
+    with _terminate_as_exit(), PlotWorker.for_run() as worker:
+        try:
+            result = simulate(case, progress=progress)
+        finally:
+            close()
+        write_run(result, out, animation=args.animate, plotter=worker.write_plots)
     summary = result.summary()
     shown = [f"{k} = {summary[k]:.4g}" for k in ("C_T", "C_P", "efficiency", "St_TE")
-             if isinstance(summary.get(k), int | float)]
+             if isinstance(summary.get(k), int | float) and math.isfinite(summary[k])]
     print(f"wrote {out}" + (f": {', '.join(shown)}" if shown else ""))
     return EXIT_OK
+
+
+EXIT_TERMINATED = 143
+"""Exit status after SIGTERM (128 + 15), once the partial run folder is removed."""
+
+
+@contextmanager
+def _terminate_as_exit() -> Iterator[None]:
+    """Turn SIGTERM into ``SystemExit(143)`` so that the partial run folder is cleaned up."""
+    def handler(signum: int, frame: Any) -> None:
+        raise SystemExit(EXIT_TERMINATED)
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    except SystemExit as exc:
+        if exc.code == EXIT_TERMINATED:
+            print("caudal: terminated; nothing written", file=sys.stderr)
+        raise
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _add_run(sub: Any) -> None:
@@ -108,7 +148,12 @@ def _add_run(sub: Any) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="SECTION.KEY=VALUE", help="override one case key (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--no-animation", action="store_true", help="skip the wake GIF")
+    p.add_argument("--force", action="store_true",
+                   help="start even when the estimated steps, memory or time exceed the limits")
+    p.add_argument("--animate", action="store_true",
+                   help="also write the wake animation wake.gif (a few seconds more)")
+    p.add_argument("--no-animation", action="store_true",
+                   help="no wake GIF (the default; kept for old scripts)")
     p.set_defaults(handler=_run)
 
 
@@ -117,16 +162,90 @@ def _add_run(sub: Any) -> None:
 # --------------------------------------------------------------------------------------------
 
 
+def _closure_warning(time: Any, columns: tuple[Any, Any], period: float) -> str | None:
+    """A warning when the record looks one sample short of whole cycles (no repeated end).
+
+    Each column (x and f, scaled by its range) is extrapolated one step past the last row by
+    a quadratic; if that lands on the first row's values far better than the last row itself
+    does, the file has most likely left out the repeated end point.
+    """
+    import numpy as np
+
+    t = np.asarray(time, float)
+    dt = np.diff(t)
+    if dt.size < 4 or np.ptp(dt) > 1e-6 * np.mean(dt):
+        return None
+    closed = beyond = 0.0
+    for column in columns:
+        c = np.asarray(column, float)
+        scale = float(np.ptp(c)) or 1.0
+        closed += abs(c[-1] - c[0]) / scale
+        beyond += abs(3 * c[-1] - 3 * c[-2] + c[-3] - c[0]) / scale  # value at t_last + dt
+    if closed < 1e-3 or beyond > 0.1 * closed:
+        return None
+    span = float(t[-1] - t[0])
+    return (f"caudal: warning: the last row looks one sample short of whole cycles (period "
+            f"taken as {period:.6g} s; with the end point it would be "
+            f"{period * (span + dt[0]) / span:.6g} s): repeat the first row's phase at the "
+            "end, or give --period")
+
+
+def _close_record(time: Any, x: Any, f: Any, period: float) -> tuple[Any, Any, Any]:
+    """Append the first row one period-multiple on when the record stops one sample short.
+
+    With a known period a uniformly sampled record that spans N periods less one sample (the
+    usual grid without its repeated end point) is closed by its own first row; otherwise it is
+    returned as it is.
+    """
+    import numpy as np
+
+    t = np.asarray(time, float)
+    dt = float(t[1] - t[0]) if t.size > 1 else 0.0
+    span = float(t[-1] - t[0])
+    cycles = round((span + dt) / period)
+    if cycles < 1 or abs(span + dt - cycles * period) > 1e-6 * period or span >= cycles * period:
+        return time, x, f
+    end = t[0] + cycles * period
+    return (np.append(t, end), np.append(np.asarray(x, float), x[0]),
+            np.append(np.asarray(f, float), f[0]))
+
+
 def _spring(args: argparse.Namespace) -> int:
     if not args.loads.is_file():
         raise InputError(f"{args.loads}: no such file")
+    for name in ("period", "speed"):
+        value = getattr(args, name)
+        if value is not None and not (value > 0 and value < float("inf")):
+            raise InputError(f"--{name} = {value}: must be a finite number > 0")
+    bounds = (args.compliance_min, args.compliance_max, args.stiffness_min, args.stiffness_max)
+    if any(v != v for v in bounds if v is not None):
+        raise InputError("compliance and stiffness bounds must be numbers, not nan")
 
     from caudal.drive import design_joint, format_design, read_joint_csv
 
+    motor = None
+    if args.motor is not None:
+        from caudal.motorfile import load_motor_file
+
+        motor = load_motor_file(args.motor)
     time, displacement, load = read_joint_csv(args.loads)
-    design = design_joint(time, displacement, load, dof=args.dof, tuning_cost=args.tuning_cost)
+    if args.period is not None:
+        time, displacement, load = _close_record(time, displacement, load, args.period)
+    try:
+        design = design_joint(time, displacement, load, dof=args.dof,
+                              tuning_cost=args.tuning_cost, period=args.period,
+                              compliance_min=args.compliance_min,
+                              compliance_max=args.compliance_max,
+                              stiffness_min=args.stiffness_min,
+                              stiffness_max=args.stiffness_max, motor=motor, speed=args.speed)
+    except ValueError as exc:  # bad bounds
+        raise InputError(str(exc)) from exc
+    warning = None if args.period else _closure_warning(time, (displacement, load),
+                                                        design.period)
+    if warning:
+        print(warning, file=sys.stderr)
     if args.json:
-        print(json.dumps(design.to_dict(), indent=2))
+        print(json.dumps(design.to_dict(), indent=2, allow_nan=False))
     else:
         print(format_design(design))
     return EXIT_OK
@@ -135,17 +254,46 @@ def _spring(args: argparse.Namespace) -> int:
 def _add_spring(sub: Any) -> None:
     p = sub.add_parser(
         "spring",
-        help="design a joint spring from a load history",
-        description="Read a CSV of time [s], joint displacement [m or rad] and the load the drive "
-        "applies [N/m or N m/m], and print the optimal compliance and the actuator energies.",
+        help="design a joint's springs and drive from a load history",
+        description="Read a CSV with a header naming the columns t [s] (time), x [m or rad] "
+        "(joint displacement: sway h or yaw theta) and f [N/m or N m/m] (the load the drive "
+        "applies to the foil per metre of span, F_a = F_i - Y or M_a = M_i - M), over whole "
+        "cycles (the last row repeats the first row's phase); other columns are ignored and "
+        "lines starting with # are comments. Prints the series, parallel and series-parallel "
+        "spring schemes with their actuator energies, and, with --motor, the battery energy of "
+        "each and the best drive.",
+        epilog="saved = 1 - cost / rigid drive's cost, where cost is the positive actuator work "
+        "(plus positive tuning work under --tuning-cost stored_energy): what a scheme actually "
+        "saves a drive that cannot regenerate. savable (Fig. 4 of the founding paper) = "
+        "2 |W-| / (W+ + |W-|) of the rigid drive: the most any spring could save a drive that "
+        "pays for negative work as for positive work. See docs/energy.md.",
     )
-    p.add_argument("loads", type=Path, metavar="LOADS.csv", help="joint displacement and load CSV")
+    p.add_argument("loads", type=Path, metavar="LOADS.csv",
+                   help="CSV with columns t [s], x [m or rad], f [N/m or N m/m]")
     p.add_argument("--dof", choices=("lateral", "rotational"), default="lateral",
                    help="which joint (default: lateral)")
     p.add_argument("--json", action="store_true", help="print the design as JSON")
     p.add_argument("--tuning-cost", choices=("stored_energy", "free"), default="stored_energy",
-                   help="charge the compliance-tuning mechanism for its positive work "
+                   help="charge the spring-tuning mechanisms for their positive work "
                    "(stored_energy, default) or not at all (free, the paper's accounting)")
+    p.add_argument("--motor", type=Path, metavar="MOTOR.toml",
+                   help="motor, gearbox and span of the joint (docs/energy.md): price every "
+                   "scheme in battery energy and pick the best drive by it")
+    p.add_argument("--period", type=float, metavar="T",
+                   help="known period [s]; the last whole cycles are analysed, and a record "
+                   "one sample short of whole cycles is closed with its first row (default: "
+                   "detected from x)")
+    p.add_argument("--speed", type=float, metavar="U",
+                   help="forward speed [m/s], for the battery energy per metre travelled")
+    p.add_argument("--compliance-min", type=float, default=0.0, metavar="C",
+                   help="least series compliance [m/(N/m) or rad/(N m/m)] (default 0)")
+    p.add_argument("--compliance-max", type=float, default=None, metavar="C",
+                   help="largest series compliance (default: no bound)")
+    p.add_argument("--stiffness-min", type=float, default=0.0, metavar="K",
+                   help="least parallel stiffness [N/m per m or N m/rad per m] (default 0; "
+                   "negative admits a negative-stiffness mechanism, e.g. --stiffness-min=-inf)")
+    p.add_argument("--stiffness-max", type=float, default=None, metavar="K",
+                   help="largest parallel stiffness (default: no bound)")
     p.set_defaults(handler=_spring)
 
 
@@ -188,7 +336,7 @@ def sweep_progress_bar(enabled: bool) -> tuple[Callable[[Any], None] | None, Cal
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from caudal.reproduce import reproduce
+    from caudal.paper import reproduce
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs = {args.jobs}: must be >= 1")
@@ -199,7 +347,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     finally:
         close()
     print(f"wrote {args.out}: report.md, sweep.csv, sweep.nc, fig3.png, fig4.png, "
-          f"fig_readings.png, wake.png, wake.gif ({study.wall_seconds:.1f} s of cases)")
+          f"fig_readings.png, fig_savings.png, wake.png, wake.gif ({study.wall_seconds:.1f} s "
+          "of cases)")
     return EXIT_OK
 
 
@@ -226,7 +375,6 @@ def _add_reproduce(sub: Any) -> None:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from caudal.store import check_sweep_dir
     from caudal.sweep import (
         DaskCluster,
         DaskScheduler,
@@ -236,8 +384,10 @@ def _sweep(args: argparse.Namespace) -> int:
         require_distributed,
         run_cases,
     )
+    from caudal.sweep.spec import MAX_POINTS
+    from caudal.sweep.store import check_sweep_dir
 
-    sweep = load_sweep(args.sweep)
+    sweep = load_sweep(args.sweep, max_points=None if args.force else MAX_POINTS)
     cases = sweep.cases()  # every point resolved before any work
     out = Path(args.out)
     check_sweep_dir(out)
@@ -245,6 +395,7 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.scheduler:
         require_distributed("--scheduler")
         executor = DaskScheduler(args.scheduler)
+        executor.probe()  # an unreachable scheduler is refused before the folder is made
     elif args.dask_workers is not None:
         require_distributed("--dask-workers")
         executor = DaskCluster(args.dask_workers)
@@ -260,20 +411,24 @@ def _sweep(args: argparse.Namespace) -> int:
             bar(p)
 
     try:
-        table = run_cases(cases, out, dims=sweep.dims, executor=executor, progress=progress,
-                          timeseries=args.timeseries, retry_failed=args.retry_failed)
-    except KeyboardInterrupt:
+        with _sweep_signals():  # SIGTERM unwinds like Ctrl-C: the pool's workers are stopped
+            table = run_cases(cases, out, dims=sweep.dims, executor=executor,
+                              progress=progress, timeseries=args.timeseries,
+                              retry_failed=args.retry_failed)
+    except KeyboardInterrupt as exc:
         close()
         done = last[0].done if last else 0
         print(f"caudal: interrupted; {done} case(s) of this run are stored in {out}; run the "
               "same command again to continue", file=sys.stderr)
-        return 130
+        return EXIT_TERMINATED if isinstance(exc, _Terminated) else 130
     finally:
         close()
     failures = table.failures()
     ok = sum(r.status == "ok" for r in table.records)
     p = last[0] if last else None
     ran = f"; {p.to_run} computed, {p.cached} from the store" if p is not None else ""
+    if p is not None and p.unresolved:
+        ran += f", {p.unresolved} not resolvable"
     print(f"wrote {out}: sweep.nc, sweep.csv ({len(table.records)} points: {ok} ok, "
           f"{len(failures)} failed{ran})")
     for record in failures[:10]:
@@ -307,8 +462,39 @@ def _add_sweep(sub: Any) -> None:
                    help="also store each case's time series (DIR/cases/<key>/timeseries.nc)")
     p.add_argument("--retry-failed", action="store_true",
                    help="compute again the cases stored as failed")
+    p.add_argument("--force", action="store_true",
+                   help="run a sweep of more than 100000 points (refused otherwise)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(handler=_sweep)
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM during a sweep, unwound like Ctrl-C (exit status 143)."""
+
+
+@contextmanager
+def _sweep_signals() -> Iterator[None]:
+    """During a sweep: SIGTERM raises :class:`_Terminated` (so the executor stops its workers
+    and the stored cases are kept), and a damaged stored case is reported as one line
+    ``caudal: warning: ...`` on stderr."""
+    import warnings
+
+    from caudal.sweep.store import DamagedCaseWarning
+
+    def on_term(signum: int, frame: Any) -> None:
+        raise _Terminated
+
+    def show(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+        print(f"caudal: warning: {_one_line(message)}", file=sys.stderr)
+
+    previous = signal.signal(signal.SIGTERM, on_term)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("always", DamagedCaseWarning)
+            warnings.showwarning = show
+            yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 # --------------------------------------------------------------------------------------------
@@ -347,7 +533,8 @@ def _plot_map(args: argparse.Namespace) -> int:
         dataset = load_table(folder).dataset()
     axes = [str(d) for d in dataset.dims]
     x = args.x or (axes[0] if axes else "")
-    y = args.y or (axes[1] if len(axes) > 1 else "")
+    # the first further axis not fixed by --at; none: a line along x
+    y = args.y or next((a for a in axes if a not in (x, *at)), "")
     fig = plot_map(dataset, x, y, args.z, at=at)
     out = Path(args.out) if args.out else folder / f"map_{args.z}.png"
     buffer = io.BytesIO()
@@ -363,14 +550,16 @@ def _add_plot(sub: Any) -> None:
     kinds = p.add_subparsers(title="figures", metavar="FIGURE", parser_class=_Parser)
     m = kinds.add_parser(
         "map",
-        help="contour map of a sweep variable over two axes",
-        description="Contour map of one variable of DIR/sweep.nc over two sweep axes. For an "
-        "energy saving (a variable whose name contains 'saved'), the boundary where a positive "
-        "constant compliance exists is overlaid.",
+        help="contour map of a sweep variable over two axes (a line over one)",
+        description="Contour map of one variable of DIR/sweep.nc over two sweep axes, or a "
+        "line along --x when the sweep has no further axis (or every other axis is fixed by "
+        "--at). For an energy saving (a variable whose name contains 'saved'), the boundary "
+        "where a positive constant compliance exists is overlaid.",
     )
     m.add_argument("dir", metavar="DIR", help="sweep folder (caudal sweep --out DIR)")
     m.add_argument("--x", metavar="AXIS", help="axis along x (default: the first)")
-    m.add_argument("--y", metavar="AXIS", help="axis along y (default: the second)")
+    m.add_argument("--y", metavar="AXIS",
+                   help="axis along y (default: the next axis not fixed by --at; none: a line)")
     m.add_argument("--z", default="efficiency", metavar="VARIABLE",
                    help="variable (default: efficiency), e.g. lateral_constant_saved_fraction")
     m.add_argument("--at", action="append", default=[], metavar="AXIS=VALUE",
@@ -378,7 +567,31 @@ def _add_plot(sub: Any) -> None:
     m.add_argument("--out", metavar="FILE", help="image file (default: DIR/map_<z>.png)")
     m.add_argument("--dpi", type=int, default=150, help="resolution (default: 150)")
     m.set_defaults(handler=_plot_map)
+    r = kinds.add_parser(
+        "run",
+        help="re-draw the figures of a run folder from its files",
+        description="Re-draw forces.png and actuator_power.png of a run folder (caudal run "
+        "--out DIR) from its timeseries.csv, cycle.csv, summary.json and case.toml. The wake "
+        "figures need the vortex positions, which the files do not hold: run again with "
+        "--animate for those.",
+    )
+    r.add_argument("dir", metavar="DIR", help="run folder")
+    r.add_argument("--dpi", type=int, default=120, help="resolution (default: 120)")
+    r.set_defaults(handler=_plot_run)
     p.set_defaults(handler=lambda _args: _usage(p))
+
+
+def _plot_run(args: argparse.Namespace) -> int:
+    from caudal.io import atomic_write_bytes
+    from caudal.plot import plot_run
+
+    folder = Path(args.dir)
+    for name, fig in plot_run(folder).items():
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=args.dpi)
+        atomic_write_bytes(folder / name, buffer.getvalue())
+        print(f"wrote {folder / name}")
+    return EXIT_OK
 
 
 def _usage(parser: argparse.ArgumentParser) -> int:
@@ -463,6 +676,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_DIVERGED
     except CaudalError as exc:
         print(f"caudal: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_INPUT
+    except OSError as exc:  # a folder that cannot be written, a full disk, ...
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"caudal: error: {where}{exc.strerror or _one_line(exc)}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print("caudal: interrupted; nothing written", file=sys.stderr)

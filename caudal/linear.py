@@ -109,3 +109,44 @@ def garrick(*, density: float, speed: float, chord: float, pivot: float, frequen
              - 0.5 * float(np.real(moment * np.conj(iw * al))))
     return LinearResponse(complex(lift), complex(moment), float(thrust), power,
                           float(thrust * speed / power) if power else float("nan"))
+
+
+def passive_yaw(*, density: float, speed: float, chord: float, pivot: float, frequency: float,
+                inertia: float, stiffness: float, damping: float = 0.0, mass: float = 0.0,
+                x_cg: float = 0.0) -> complex:
+    """Yaw response of a foil on a torsion spring to a prescribed harmonic sway, linear theory.
+
+    Parameters
+    ----------
+    density, speed, chord : float
+        rho [kg/m^3], U [m/s], c [m].
+    pivot : float
+        b* [-].
+    frequency : float
+        f [Hz] of the sway ``h = Re(h_hat e^{i w t})``.
+    inertia : float
+        I_zz about the pivot [kg m^2/m].
+    stiffness, damping : float
+        Torsion spring k [N m/rad per m] and damper c [N m s/rad per m] from the body to the foil.
+    mass, x_cg : float
+        m [kg/m] and x_G [m] (the foil's own inertial coupling of sway into yaw, Eq. 14).
+
+    Returns
+    -------
+    complex
+        ``theta_hat / h_hat`` [rad/m].
+
+    Notes
+    -----
+    The yaw equation ``M_i = M + M_a`` (Eq. 21) with ``M_i = I_zz thetaddot + m x_G hddot``
+    (small angles), ``M_a = -k theta - c thetadot`` and Theodorsen's moment
+    ``M = M_h h_hat + M_theta theta_hat`` (:func:`garrick`, linear in both amplitudes) gives
+    ``theta_hat (k + i w c - w^2 I_zz - M_theta) = (M_h + w^2 m x_G) h_hat``
+    (``docs/theory.md`` section 7).
+    """
+    common = dict(density=density, speed=speed, chord=chord, pivot=pivot, frequency=frequency)
+    m_h = garrick(heave=1.0, pitch=0.0, **common).moment
+    m_theta = garrick(heave=0.0, pitch=1.0, **common).moment
+    w = 2.0 * np.pi * frequency
+    return complex((m_h + w**2 * mass * x_cg)
+                   / (stiffness + 1j * w * damping - w**2 * inertia - m_theta))

@@ -5,7 +5,8 @@ Non-dimensional groups (chord-based, per unit span):
 
 - C_T = Xbar / (rho U^2 c / 2)            (Eq. 5)
 - C_P = P / (rho U^3 c / 2)               (Eq. 6), P = -mean(Y hdot + M thetadot)  (Eq. 4)
-- efficiency = C_T / C_P                  (Eq. 7)
+- efficiency = C_T / C_P                  (Eq. 7), only for a propulsor (C_T > 0 and C_P > 0);
+  NaN otherwise (null in JSON), with a note from :func:`efficiency_note`
 - St = f 2 h0 / U                          (Eq. 8)
 - St_TE = f A_TE / U                      (Eq. 9), A_TE the realised peak-to-peak TE excursion
 """
@@ -102,7 +103,7 @@ def harmonic_metrics(flow: FlowResult, *, density: float, speed: float, chord: f
     return {
         "C_T": c_t,
         "C_P": c_p,
-        "efficiency": c_t / c_p if c_p != 0 else float("nan"),  # Eq. (7)
+        "efficiency": efficiency(c_t, c_p),
         "St": frequency * 2.0 * h0 / speed,  # Eq. (8)
         "St_TE": frequency * a_te / speed,  # Eq. (9)
         "thrust": thrust,
@@ -116,6 +117,25 @@ def harmonic_metrics(flow: FlowResult, *, density: float, speed: float, chord: f
         "M1_amplitude": m1,
         "M1_phase_deg": float(np.degrees(pm1)),
     }
+
+
+def efficiency(c_t: float, c_p: float) -> float:
+    """Propulsive efficiency C_T / C_P [-] (Eq. 7), NaN unless C_T > 0 and C_P > 0.
+
+    A foil that takes power and makes drag, or makes thrust while the fluid drives it (a power
+    extractor), is no propulsor; the ratio would read as an efficiency (3.04 for C_T = -2.31,
+    C_P = -0.76) but means nothing.
+    """
+    return c_t / c_p if c_t > 0 and c_p > 0 else float("nan")  # Eq. (7)
+
+
+def efficiency_note(metrics: dict[str, float]) -> str | None:
+    """Why ``metrics["efficiency"]`` is not defined, or None when it is."""
+    c_t, c_p = metrics.get("C_T"), metrics.get("C_P")
+    if c_t is None or c_p is None or (c_t > 0 and c_p > 0):
+        return None
+    return (f"efficiency not defined: not a propulsor (C_T = {c_t:.4g}, C_P = {c_p:.4g}; "
+            "Eq. 7 needs C_T > 0 and C_P > 0)")
 
 
 def steady_metrics(flow: FlowResult, *, density: float, speed: float,

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,24 +18,48 @@ from numpy.typing import NDArray
 from caudal import __version__
 from caudal.case import Case, HarmonicMotion, ImpulsiveMotion
 from caudal.drive import JointDesign, design_joint, inertial_loads
+from caudal.errors import CaseError
 from caudal.flow import kinematics
+from caudal.flow.drag import DragLoads, profile_drag, with_profile_drag
 from caudal.flow.geometry import joukowski_foil, leading_edge_x
+from caudal.flow.naca import naca_foil
 from caudal.flow.solver import FlowResult, FlowSettings, Foil, simulate_flow
 from caudal.flow.wake import MergeSettings
-from caudal.metrics import harmonic_metrics, last_cycles, steady_metrics
+from caudal.metrics import efficiency_note, harmonic_metrics, last_cycles, steady_metrics
 
 TUNING_COST = "stored_energy"
 """Spring designs in summaries charge the tuning mechanism for the positive work it does
 (it cannot regenerate either); see docs/energy.md."""
-SNAPSHOTS_PER_CYCLE = 24
+SNAPSHOTS_PER_CYCLE = 48
 """Wake snapshots stored over the last cycle (for the wake plot and animation)."""
 
 
+RELEASE_RULE = {"joukowski": "local", "naca": "body"}
+"""Release rule of new vortices per ``foil.profile`` (:class:`caudal.flow.solver.FlowSettings`).
+The NACA section's finite trailing-edge angle (rounded into a cusp only within ~1e-4 c) makes the
+"local" rule's slip speed depend on the step: its C_T moved 18 % from 128 to 512 steps per cycle
+(h* = 0.75, 5 deg, St_TE = 0.45) against 0.1 % with the "body" rule, which on the Joukowski
+profile gives the "local" rule's results within 0.3 % (docs/theory.md, section 8)."""
+
+
 def build_foil(case: Case) -> Foil:
-    """Flow-solver foil of a case: Joukowski map and pivot position in the body frame."""
+    """Flow-solver foil of a case: the section's map (``foil.profile``) and the pivot position
+    in the body frame."""
     f = case.foil
+    if f.profile == "naca":
+        naca = naca_foil(f.chord, f.thickness)
+        return Foil.from_map(naca, naca.leading_edge_x - f.pivot * f.chord, f.chord)
     cmap = joukowski_foil(f.chord, f.thickness)
     return Foil.from_map(cmap, leading_edge_x(cmap) - f.pivot * f.chord, f.chord)
+
+
+def drag_loads(case: Case, flow: FlowResult) -> DragLoads:
+    """Profile-drag loads (``physics.viscous_drag``) of a case's motion history."""
+    f = case.foil
+    return profile_drag(flow.heave_velocity, flow.pitch, flow.pitch_velocity,
+                        speed=case.fluid.speed, density=case.fluid.density,
+                        viscosity=case.fluid.viscosity, chord=f.chord, thickness=f.thickness,
+                        pivot_distance=f.pivot_distance)
 
 
 def build_motion(case: Case) -> kinematics.Motion:
@@ -60,7 +85,9 @@ def build_settings(case: Case) -> FlowSettings:
     return FlowSettings(speed=case.fluid.speed, density=case.fluid.density,
                         time_step=n.time_step, n_steps=steps,
                         core_radius=n.core_radius * case.foil.chord,
-                        release_fraction=n.release_fraction, snapshot_steps=snaps, merge=merge)
+                        release_fraction=n.release_fraction, snapshot_steps=snaps, merge=merge,
+                        wake_method=n.wake_method, threads=n.threads,
+                        release_rule=RELEASE_RULE[case.foil.profile])
 
 
 @dataclass(frozen=True)
@@ -81,6 +108,14 @@ class CaseResult:
         F_i [N/m] and M_i [N m/m] of the foil's own mass (Eqs. 12-17, 20-21).
     wall_seconds : float
         Wall time of the flow simulation [s].
+    checks : dict
+        Residuals of the run checks (:mod:`caudal.checks`), all within their tolerances.
+    notes : tuple of str
+        What the reader must know to read the result (a joint that does not move, an
+        efficiency that is not defined).
+    free_joints : dict
+        With free joints (:mod:`caudal.joints`): the summary's ``realised`` motion and
+        ``free_joints`` energies; empty otherwise.
     """
 
     case: Case
@@ -91,6 +126,9 @@ class CaseResult:
     inertial_force: NDArray[np.float64]
     inertial_moment: NDArray[np.float64]
     wall_seconds: float
+    checks: dict[str, float] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
+    free_joints: dict[str, Any] = field(default_factory=dict)
 
     @property
     def actuator_force(self) -> NDArray[np.float64]:
@@ -119,6 +157,9 @@ class CaseResult:
         for name, design in (("lateral", self.lateral), ("rotational", self.rotational)):
             if design is not None:
                 out[name] = design_summary(design)
+        out["checks"] = dict(self.checks)
+        out["notes"] = list(self.notes)
+        out.update(self.free_joints)
         return out
 
     def timeseries(self) -> dict[str, tuple[NDArray[np.float64], str]]:
@@ -138,14 +179,14 @@ class CaseResult:
         }
 
     def _constant_spring_columns(self) -> dict[str, tuple[NDArray[np.float64], str]]:
-        """Actuator positions and power with the best constant spring of each joint."""
-        if self.lateral is None or self.rotational is None:
-            return {}
+        """Actuator positions and power with the best constant spring of each moving joint."""
         f = self.flow
         out: dict[str, tuple[NDArray[np.float64], str]] = {}
         for design, x, load, name, unit in (
                 (self.lateral, f.heave, self.actuator_force, "h_a", "m"),
                 (self.rotational, f.pitch, self.actuator_moment, "theta_a", "rad")):
+            if design is None:
+                continue
             xa = x + design.compliance_constant * load  # Eqs. (18)-(19)
             out[name] = (xa, unit)
             power = load * np.gradient(xa, f.time, edge_order=2)  # Eq. (28)
@@ -158,17 +199,23 @@ class CaseResult:
         Sampled at the interval midpoints of the spring design's cycle grid (t from the start
         of the analysed cycle).
         """
-        if self.lateral is None or self.rotational is None:
+        first = self.lateral or self.rotational
+        if first is None:
             return {}
         cols: dict[str, tuple[NDArray[np.float64], str]] = {
-            "t": (self.lateral.time_mid - self.lateral.time[0], "s")}
+            "t": (first.time_mid - first.time[0], "s")}
         for design, joint, cunit in ((self.lateral, "lateral", "m/(N/m)"),
                                      (self.rotational, "rotational", "rad/(N m/m)")):
+            if design is None:
+                continue
             load_mid = 0.5 * (design.load[1:] + design.load[:-1])
             cols[f"{joint}_load"] = (load_mid, "N/m" if joint == "lateral" else "N m/m")
             for scheme in ("rigid", "constant", "variable", "optimal"):
                 e = design.scheme(scheme)
                 cols[f"{joint}_{scheme}_power"] = (e.actuator_power, "W/m")
+                if scheme in ("variable", "optimal") and \
+                        e.tuning_power.size == e.actuator_power.size:
+                    cols[f"{joint}_{scheme}_tuning_power"] = (e.tuning_power, "W/m")
                 if e.deflection.size == design.load.size:
                     d_mid = 0.5 * (e.deflection[1:] + e.deflection[:-1])
                     with np.errstate(divide="ignore", invalid="ignore"):
@@ -185,13 +232,38 @@ def simulate(case: Case, progress: Callable[[float], None] | None = None) -> Cas
         A validated case (:func:`caudal.case.load_case`).
     progress : callable, optional
         Receives the completed fraction of the flow simulation.
+
+    Raises
+    ------
+    TypeError
+        If ``case`` is not a :class:`caudal.case.Case` or ``progress`` is not callable.
+    caudal.errors.DivergenceError
+        If the flow diverges or a run check (:mod:`caudal.checks`) fails.
     """
     import time as _time
 
+    from caudal.checks import check_flow, recorder_for
+
+    _check_arguments(case, progress)
+    if case.physics.viscous_drag and case.joints:
+        raise CaseError("physics.viscous_drag", "is not available with free [joints] yet: the "
+                        "joint dynamics would not feel the drag")
     foil = build_foil(case)
+    settings = build_settings(case)
+    recorder = recorder_for(case, foil, settings)
     t0 = _time.perf_counter()
-    flow = simulate_flow(foil, build_motion(case), build_settings(case), progress)
+    free: dict[str, Any] = {}
+    if case.joints:  # free joints: coupled foil-spring-water marching (caudal.joints)
+        from caudal.joints import simulate_free_joints
+
+        flow, free = simulate_free_joints(case, foil, build_motion(case), settings, progress,
+                                          recorder)
+    else:
+        flow = simulate_flow(foil, build_motion(case), settings, progress, observer=recorder)
     wall = _time.perf_counter() - t0
+    checks = check_flow(case, flow, recorder).as_dict()
+    if case.physics.viscous_drag:  # added after the checks, which concern the inviscid flow
+        flow = with_profile_drag(flow, drag_loads(case, flow))
     f = case.foil
     fi, mi = inertial_loads(flow.heave_acceleration, flow.pitch, flow.pitch_velocity,
                             flow.pitch_acceleration, mass=f.mass, inertia=f.inertia,
@@ -200,18 +272,50 @@ def simulate(case: Case, progress: Callable[[float], None] | None = None) -> Cas
     if isinstance(m, ImpulsiveMotion):
         metrics = steady_metrics(flow, density=case.fluid.density, speed=case.fluid.speed,
                                  chord=f.chord)
-        return CaseResult(case, flow, metrics, None, None, fi, mi, wall)
+        return CaseResult(case, flow, metrics, None, None, fi, mi, wall, checks)
     n_avg = int(case.numerics.average_cycles or 1)
     metrics = harmonic_metrics(flow, density=case.fluid.density, speed=case.fluid.speed,
                                chord=f.chord, h0=m.h0, frequency=m.frequency,
                                average_cycles=n_avg)
+    notes = [n for n in (efficiency_note(metrics),) if n]
     win = last_cycles(flow.time, m.period, 1)
     t = flow.time[win.index]
-    lateral = design_joint(t, flow.heave[win.index], (fi - flow.force_y)[win.index],
-                           dof="lateral", tuning_cost=TUNING_COST)
-    rotational = design_joint(t, flow.pitch[win.index], (mi - flow.moment)[win.index],
-                              dof="rotational", tuning_cost=TUNING_COST)
-    return CaseResult(case, flow, metrics, lateral, rotational, fi, mi, wall)
+    designs: list[JointDesign | None] = []
+    motors = case.motors
+    for dof, x, load, joint in (("lateral", flow.heave, fi - flow.force_y, "sway"),
+                                ("rotational", flow.pitch, mi - flow.moment, "yaw")):
+        if joint_moves(x[win.index], f.chord if dof == "lateral" else 1.0):
+            designs.append(design_joint(t, x[win.index], load[win.index], dof=dof,
+                                        tuning_cost=TUNING_COST, motor=motors.get(joint),
+                                        speed=case.fluid.speed))
+        else:
+            designs.append(None)
+            notes.append(f"the {dof} joint does not move (amplitude {np.ptp(x) / 2:.3g} "
+                         f"{'m' if dof == 'lateral' else 'rad'}): no spring design")
+    return CaseResult(case, flow, metrics, designs[0], designs[1], fi, mi, wall, checks,
+                      tuple(notes), free)
+
+
+JOINT_AT_REST = 1e-9
+"""A joint whose displacement range over the analysed cycle is below this fraction of its scale
+(the chord for sway, 1 rad for yaw) does not move: it has no spring design."""
+
+
+def joint_moves(displacement: NDArray[np.float64], scale: float) -> bool:
+    """Whether a joint's displacement [m or rad] varies by more than :data:`JOINT_AT_REST`
+    of ``scale`` [m or rad]."""
+    return bool(np.ptp(displacement) > JOINT_AT_REST * scale)
+
+
+def _check_arguments(case: object, progress: object) -> None:
+    if not isinstance(case, Case):
+        hint = (" (load a case file with caudal.load_case(path))"
+                if isinstance(case, str | Path) else "")
+        raise TypeError(f"simulate() takes a caudal.case.Case as case, got "
+                        f"{type(case).__name__}{hint}")
+    if progress is not None and not callable(progress):
+        raise TypeError(f"simulate() progress must be callable or None, got "
+                        f"{type(progress).__name__}")
 
 
 def design_summary(design: JointDesign) -> dict[str, Any]:

@@ -19,25 +19,31 @@ from caudal.flow.solver import FlowResult, FlowSettings, Foil, simulate_flow
 from caudal.flow.wake import MergeSettings
 from caudal.linear import garrick, wagner
 from caudal.metrics import harmonic_metrics
+from caudal.paper.study import PAPER_CASE
 
-RHO, SPEED, CHORD = 1000.0, 0.4, 0.1
+_FLUID, _FOIL, _MOTION = PAPER_CASE["fluid"], PAPER_CASE["foil"], PAPER_CASE["motion"]
+RHO, SPEED, CHORD = float(_FLUID["density"]), float(_FLUID["speed"]), float(_FOIL["chord"])
+"""The paper's fluid and chord (:data:`caudal.paper.study.PAPER_CASE`)."""
 DEFAULT_SPC = 256
 """Steps per cycle of the default numerics (see docs/validation.md for the convergence study)."""
 DEFAULT_CORE = 0.02
 DEFAULT_RELEASE = 0.3
 
 
-def make_foil(thickness: float = 0.12, pivot: float = 1.0 / 3.0, chord: float = CHORD) -> Foil:
+def make_foil(thickness: float = _FOIL["thickness"], pivot: float = _FOIL["pivot"],
+              chord: float = CHORD) -> Foil:
     """Joukowski foil with the pivot ``pivot`` chords behind the leading edge."""
     cmap = joukowski_foil(chord, thickness)
     return Foil.from_map(cmap, leading_edge_x(cmap) - pivot * chord, chord)
 
 
 def paper_motion(st_te: float = 0.3) -> HarmonicMotion:
-    """The paper's motion: h* = 0.75, alpha0 = 15 deg, phi = 90 deg, pivot at c/3."""
-    h0 = 0.75 * CHORD
-    f, th0 = resolve_harmonic(CHORD, 1.0 / 3.0, SPEED, h0, alpha0=np.radians(15.0), st_te=st_te)
-    return HarmonicMotion(h0, th0, f, np.pi / 2)
+    """The paper's motion (h* = 0.75, alpha0 = 15 deg, phi = 90 deg, pivot at c/3), from
+    :data:`caudal.paper.study.PAPER_CASE`, at the trailing-edge Strouhal number ``st_te``."""
+    h0 = float(_MOTION["h_star"]) * CHORD
+    f, th0 = resolve_harmonic(CHORD, float(_FOIL["pivot"]), SPEED, h0,
+                              alpha0=np.radians(float(_MOTION["alpha0_deg"])), st_te=st_te)
+    return HarmonicMotion(h0, th0, f, float(np.radians(float(_MOTION["phase_deg"]))))
 
 
 def harmonic_settings(motion: HarmonicMotion, cycles: int, spc: int = DEFAULT_SPC,
@@ -279,11 +285,12 @@ def write_page(path: str) -> None:  # pragma: no cover - exercised by `make vali
     lines += ["", "The release point moves C_T by more than halving the step does; q = 0.3 is the",
               "choice explained in docs/theory.md (it cancels the leading error of the discrete",
               "sheet at the cusp), and the table shows it converges fastest.", ""]
-    with open(path + ".tmp", "w") as fh:
-        fh.write("\n".join(lines))
-    import os
+    from caudal.experiment import validation_section
 
-    os.replace(path + ".tmp", path)
+    lines += [validation_section(), ""]
+    from caudal.io import atomic_write_text
+
+    atomic_write_text(path, "\n".join(lines))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -37,12 +37,34 @@ def test_reproduce_is_skipped_without_its_module(monkeypatch: pytest.MonkeyPatch
     assert out["reproduce_seconds"] is None and "skipped" in out["note"]
 
 
+def test_run_seconds_times_the_command_end_to_end(monkeypatch: pytest.MonkeyPatch) -> None:
+    import subprocess
+
+    calls: list[list[str]] = []
+
+    def fake_run(cmd: list[str], **kwargs: Any) -> subprocess.CompletedProcess[str]:
+        calls.append(cmd)
+        return subprocess.CompletedProcess(cmd, 0, "", "")
+
+    monkeypatch.setattr(bench.subprocess, "run", fake_run)
+    out = bench.bench_run(repeats=2)
+    assert len(calls) == 3  # one warm-up, two timed
+    assert calls[0][2:5] == ["caudal", "run", "--no-progress"] and calls[0][-1] != calls[1][-1]
+    assert out["run_seconds"] == min(out["runs"]) and len(out["runs"]) == 2
+
+    monkeypatch.setattr(bench.subprocess, "run", lambda cmd, **kw: subprocess.CompletedProcess(
+        cmd, 2, "", "caudal: error: bad"))
+    failed = bench.bench_run(repeats=1)
+    assert failed["run_seconds"] is None and "bad" in failed["note"]
+
+
 def _fake_results() -> dict[str, Any]:
     wake = {"direct_seconds": 0.3, "tree_seconds": 0.02, "speedup": 15.0, "max_rel_error": 1e-10,
             "max_pointwise_rel_error": 1e-9}
     return {"machine": bench.machine(), "pair_n": 2000, "pair_rate": 3e9, "pair_rate_numpy": 4e7,
             "pair_rate_ratio": 75.0, "pair_error": 1e-15, "wake_sums_seconds": 0.002,
-            "case_seconds": 0.7, "case": {"vortices": 107},
+            "case_seconds": 0.7, "case": {"vortices": 107}, "design_seconds": 0.031,
+            "design_seconds_mechanical": 0.022,
             "cycle_time_ratio": 1.95, "cycles_managed": {"seconds_20": 2.5, "vortices_20": 136},
             "large_wake": {"n": 20000, "wake": wake, "cloud": wake},
             "tree_crossover": {"switch": 2000, "wake": {"crossover": 750},
@@ -64,6 +86,7 @@ def test_cli_bench_prints_and_writes_json(monkeypatch: pytest.MonkeyPatch, tmp_p
     assert main(["bench", "--quick", "--json", str(out)]) == 0
     text = capsys.readouterr().out
     assert "pair_rate" in text and "cycle_time_ratio" in text and "reproduce_seconds" in text
+    assert "design_seconds     31 ms" in text
     data = json.loads(out.read_text())
     assert data["pair_rate"] == 3e9 and data["reproduce_seconds"] is None
     assert seen["settings"] == bench.BenchSettings.quick()

@@ -216,8 +216,10 @@ BAD = [
     ({"numerics": {"cycles": 2}}, "numerics.average_cycles", "<= cycles - 1 = 1"),
     ({"numerics": {"average_cycles": 6}}, "numerics.average_cycles", "<= cycles - 1 = 5"),
     ({"numerics": {"cycles": 3, "duration": 2.0}}, "numerics.cycles", "conflicts"),
-    ({"numerics": {"core_radius": 0.0}}, "numerics.core_radius", "in (0, 0.5)"),
-    ({"numerics": {"release_fraction": 2.5}}, "numerics.release_fraction", "in (0, 2]"),
+    ({"numerics": {"core_radius": 0.0}}, "numerics.core_radius", "in [0.0001, 0.2]"),
+    ({"numerics": {"core_radius": 1e-12}}, "numerics.core_radius", "in [0.0001, 0.2]"),
+    ({"numerics": {"release_fraction": 2.5}}, "numerics.release_fraction", "in [0.1, 1]"),
+    ({"numerics": {"release_fraction": 1e-6}}, "numerics.release_fraction", "in [0.1, 1]"),
     ({"numerics": {"wake_merge": 1}}, "numerics.wake_merge", "true or false"),
     (
         {"motion": {"frequency": 1.0}, "numerics": {"time_step": 0.1}},

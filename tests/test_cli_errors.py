@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from caudal import __version__
 from caudal.cli import main
 from caudal.errors import DivergenceError
 
@@ -215,7 +216,7 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as info:
         main(["--version"])
     assert info.value.code == 0
-    assert "0.1.0" in capsys.readouterr().out
+    assert __version__ in capsys.readouterr().out
 
 
 def test_invalid_default_run_creates_no_results_folder(tmp_path, capsys, monkeypatch,

@@ -68,7 +68,7 @@ def test_malformed_files_name_the_problem(
 def test_non_numeric_cell_and_empty_file(tmp_path: Path) -> None:
     bad = tmp_path / "bad.csv"
     bad.write_text("t,x,f\n0,0,1\n0.1,abc,2\n")
-    with pytest.raises(InputError, match=r"row 3, column 'x': not a number"):
+    with pytest.raises(InputError, match=r"line 3, column 'x': not a number"):
         read_joint_csv(bad)
     empty = tmp_path / "empty.csv"
     empty.write_text("# only a comment\n")

@@ -11,7 +11,10 @@ from caudal.drive import JointDesign, design_joint, format_design
 
 PERIOD = 0.9
 OMEGA = 2 * np.pi / PERIOD
-SCHEME_KEYS = {"positive_work", "negative_work", "net_work", "tuning_work", "saved_fraction"}
+SCHEME_KEYS = {"positive_work", "negative_work", "net_work", "tuning_work", "saved_fraction",
+               "rms_load"}
+ALL_SCHEMES = ("rigid", "constant", "variable", "optimal", "parallel", "parallel_variable",
+               "series_parallel", "series_parallel_variable")
 
 
 def signals(n_cycles: int, n: int = 128) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -28,9 +31,16 @@ def design() -> JointDesign:
 
 def test_to_dict_has_exactly_the_documented_keys(design: JointDesign) -> None:
     out = design.to_dict()
-    assert set(out) == {"compliance_opt", "feasible", "rigid", "constant", "variable", "optimal"}
-    for name in ("rigid", "constant", "variable", "optimal"):
+    assert set(out) == {"compliance_opt", "feasible", *ALL_SCHEMES, "stiffness_opt",
+                        "stiffness_rms", "parallel_feasible", "best"}
+    for name in ("rigid", "constant", "variable", "optimal", "parallel_variable",
+                 "series_parallel_variable"):
         assert set(out[name]) == SCHEME_KEYS
+    assert set(out["parallel"]) == SCHEME_KEYS | {"stiffness"}
+    assert set(out["series_parallel"]) == SCHEME_KEYS | {"stiffness", "compliance"}
+    assert set(out["best"]) == {"scheme", "basis", "energy", "cost", "saved_fraction",
+                                "gear_ratio", "scheme_index"}
+    assert out["best"]["basis"] == "mechanical" and out["best"]["scheme"] in ALL_SCHEMES
     text = json.dumps(out, allow_nan=False)
     assert json.loads(text)["feasible"] is design.feasible
 
@@ -53,8 +63,9 @@ def test_format_design_reports_units_and_numbers(design: JointDesign) -> None:
     text = format_design(design)
     assert "rotational joint" in text and "rad/(N m/m)" in text
     assert f"{design.compliance_opt:.6g}" in text
-    for name in ("rigid", "constant", "variable", "optimal"):
+    for name in ALL_SCHEMES:
         assert f"\n  {name} " in text
+    assert "saves -" not in text
     assert not text.endswith("\n")
 
 

@@ -17,7 +17,7 @@ import pytest
 import xarray as xr
 from matplotlib.figure import Figure
 
-from caudal import io, plot
+from caudal import __version__, io, plot
 from caudal.case import Case, case_from_dict, default_case, load_case
 from caudal.cli import main
 from caudal.errors import InputError
@@ -192,7 +192,7 @@ def test_check_output_dir(tmp_path):
 
 def test_write_run(tmp_path):
     result = fake_result()
-    out = io.write_run(result, tmp_path / "results" / "run")
+    out = io.write_run(result, tmp_path / "results" / "run", animation=True)
     assert names(out) == {
         "summary.json", "timeseries.csv", "timeseries.nc", "case.toml", "forces.png", "wake.png",
         "wake.gif",
@@ -202,8 +202,14 @@ def test_write_run(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["C_T"] == 0.31 and summary["efficiency"] is None  # NaN -> null
 
+    assert summary["units"]["summary.json"]["C_T"] == "1"
+    assert summary["units"]["timeseries.csv"]["M"] == "N m/m"
+
     lines = (out / "timeseries.csv").read_text().splitlines()
-    assert lines[0] == "t,h,theta,X,Y,M,te_y"
+    assert lines[0] == "t [s],h [m],theta [rad],X [N/m],Y [N/m],M [N m/m],te_y [m]"
+    back = io.read_csv_columns(out / "timeseries.csv")
+    assert {k: u for k, (_, u) in back.items()} == summary["units"]["timeseries.csv"]
+    np.testing.assert_array_equal(back["M"][0], result.flow.moment)
     assert len(lines) == 1 + result.flow.time.size
     table = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
     np.testing.assert_array_equal(table[:, 0], result.flow.time)  # exact round trip
@@ -214,11 +220,22 @@ def test_write_run(tmp_path):
         units = {name: ds[name].attrs["units"] for name in ["t", "h", "theta", "X", "Y", "M"]}
         assert units == {"t": "s", "h": "m", "theta": "rad", "X": "N/m", "Y": "N/m",
                          "M": "N m/m"}
+        assert ds.attrs["Conventions"].startswith("CF-")
+        assert all(ds[n].attrs["long_name"] != n for n in [*ds.data_vars, "t"])
         np.testing.assert_array_equal(ds["M"].values, result.flow.moment)
         assert case_from_dict(tomllib.loads(ds.attrs["case_toml"])) == result.case
 
     assert load_case(out / "case.toml") == result.case
     assert "frequency_hz" in (out / "case.toml").read_text().split("[fluid]")[0]
+
+
+def test_netcdf_file_holds_exactly_the_dataset(tmp_path):
+    """The file written with h5netcdf directly reads back as the xarray Dataset of the columns."""
+    columns = io.timeseries_columns(fake_result())
+    attrs = {"title": "test", "case_toml": "[motion]\nst_te = 0.3\n"}
+    io.write_timeseries_nc(columns, tmp_path / "ts.nc", attrs=attrs)
+    with xr.open_dataset(tmp_path / "ts.nc", engine="h5netcdf") as ds:
+        xr.testing.assert_identical(ds.load(), io.columns_dataset(columns, attrs))
 
 
 def test_write_run_impulsive_without_snapshots(tmp_path):
@@ -269,7 +286,7 @@ def test_plots_have_units_and_case_parameters(tmp_path):
 
     wake = plot.plot_wake(result.flow.snapshots[-1], 0.1, case=result.case)
     ax = wake.axes[0]
-    assert (ax.get_xlabel(), ax.get_ylabel()) == ("X [m]", "Y [m]")
+    assert ax.get_xlabel().startswith("x / c [-]") and ax.get_ylabel() == "y / c [-]"
     assert "t = 2 s" in wake.get_suptitle()
 
     gif = plot.animate_wake(result.flow.snapshots, tmp_path / "w.gif", chord=0.1, max_frames=3)
@@ -277,6 +294,7 @@ def test_plots_have_units_and_case_parameters(tmp_path):
 
     with Image.open(gif) as image:
         assert image.n_frames == 3
+        assert image.size[0] >= 800  # readable: text of 10 pt is >= 13 px at 100 dpi
 
 
 def test_no_pyplot_anywhere():
@@ -334,6 +352,13 @@ def test_run_default_folder(tmp_path, monkeypatch, capsys, fake_simulation):
     assert names(tmp_path / "results") == {"default"}
 
 
+def test_run_animates_only_on_request(tmp_path, fake_simulation):
+    assert main(["run", "--no-progress", "--out", str(tmp_path / "a")]) == 0
+    assert "wake.gif" not in names(tmp_path / "a") and "wake.png" in names(tmp_path / "a")
+    assert main(["run", "--no-progress", "--animate", "--out", str(tmp_path / "b")]) == 0
+    assert "wake.gif" in names(tmp_path / "b")
+
+
 # ---------------------------------------------------------------------------------------------
 # the real solver, end to end
 # ---------------------------------------------------------------------------------------------
@@ -353,10 +378,17 @@ def test_run_end_to_end_with_the_solver(tmp_path):
     for key in ("C_T", "C_P", "efficiency", "St", "St_TE", "frequency_hz", "theta0_deg",
                 "alpha_max_deg", "thrust", "power"):
         assert key in summary, key
-    assert summary["version"] == "0.1.0"
+    assert summary["version"] == __version__
     assert math.isfinite(summary["C_T"])
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
-    assert header[:6] == ["t", "h", "theta", "X", "Y", "M"]
+    assert [h.partition(" [")[0] for h in header[:6]] == ["t", "h", "theta", "X", "Y", "M"]
     case = load_case(out / "case.toml")
     assert case.numerics.steps == 80
-    assert {"forces.png", "wake.png", "wake.gif", "timeseries.nc"} <= names(out)
+    assert {"forces.png", "wake.png", "timeseries.nc", "cycle.csv"} <= names(out)
+    assert "wake.gif" not in names(out)  # only with --animate
+    units = summary["units"]  # every scalar and column of the real run has its unit
+    assert set(units["summary.json"]) >= {"C_T", "lateral.compliance_opt", "numerics.time_step"}
+    assert units["summary.json"]["rotational.compliance_opt"] == "rad/(N m/m)"
+    for file in ("timeseries.csv", "cycle.csv"):
+        cells = (out / file).read_text().splitlines()[0].split(",")
+        assert {c.partition(" [")[0]: c.partition(" [")[2][:-1] for c in cells} == units[file]

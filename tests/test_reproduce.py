@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from caudal import reproduce as rp
-from caudal.readings import LoadHistory, evaluate_readings, lateral_stiffness
+from caudal.paper import claims, report
+from caudal.paper import study as rp
+from caudal.paper.readings import LoadHistory, evaluate_readings, lateral_stiffness
 
 OUTPUTS = ("sweep.csv", "sweep.nc", "fig3.png", "fig4.png", "fig_readings.png", "wake.png",
            "wake.gif", "report.md")
@@ -19,7 +20,7 @@ OUTPUTS = ("sweep.csv", "sweep.nc", "fig3.png", "fig4.png", "fig_readings.png", 
 @pytest.fixture(scope="module")
 def quick_study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, rp.Study]:
     out = tmp_path_factory.mktemp("paper")
-    study = rp.reproduce(out, quick=True, jobs=1)
+    study = report.reproduce(out, quick=True, jobs=1)
     return out, study
 
 
@@ -33,8 +34,6 @@ def test_quick_reproduce_writes_every_output(quick_study: tuple[Path, rp.Study])
 
 def test_report_numbers_are_those_of_sweep_csv(quick_study: tuple[Path, rp.Study]) -> None:
     """The report's table is formatted from the same numbers as sweep.csv (none typed)."""
-    from caudal.report import TABLE_COLUMNS
-
     out, _ = quick_study
     table = rp.read_table(out / "sweep.csv")
     text = (out / "report.md").read_text()
@@ -43,7 +42,7 @@ def test_report_numbers_are_those_of_sweep_csv(quick_study: tuple[Path, rp.Study
     assert len(rows) == len(table["St_TE"])
     for i, line in enumerate(rows):
         cells = [c.strip() for c in line.strip("|").split("|")]
-        for (key, _, fmt), cell in zip(TABLE_COLUMNS, cells, strict=True):
+        for (key, _, fmt), cell in zip(report.TABLE_COLUMNS, cells, strict=True):
             assert cell == fmt.format(table[key][i]), (key, i)
 
 
@@ -56,7 +55,7 @@ def test_rerun_is_cached_and_identical(quick_study: tuple[Path, rp.Study],
     cases = sorted((copy / "cases" / "main").glob("cases/*"))
     assert cases, "the store should hold case folders"
     shutil.rmtree(cases[0])
-    rp.reproduce(copy, quick=True, jobs=1)
+    report.reproduce(copy, quick=True, jobs=1)
     assert (copy / "sweep.csv").read_bytes() == (out / "sweep.csv").read_bytes()
     assert (copy / "report.md").read_text().split("## Claims")[1] == \
         (out / "report.md").read_text().split("## Claims")[1]
@@ -84,10 +83,12 @@ def _table(feasible: float, saved: float, var: float) -> dict[str, np.ndarray]:
 
 def test_claim_verdicts_follow_the_numbers() -> None:
     """The verdict logic can say 'agrees' and 'disagrees': nothing is decided in advance."""
-    good = {c.number: c.verdict for c in rp.evaluate_claims(rp.Study(_table(1.0, 0.19, 0.07), {}))}
+    good = {c.number: c.verdict
+            for c in claims.evaluate_claims(rp.Study(_table(1.0, 0.19, 0.07), {}))}
     assert good[1] == "agrees" and good[2] == "agrees" and good[3] == "agrees"
     assert good[6] == "agrees"
-    bad = {c.number: c.verdict for c in rp.evaluate_claims(rp.Study(_table(0.0, 0.0, -0.1), {}))}
+    bad = {c.number: c.verdict
+           for c in claims.evaluate_claims(rp.Study(_table(0.0, 0.0, -0.1), {}))}
     assert bad[3] == "disagrees" and bad[6] == "disagrees"
     assert bad[4] == "partly"  # no constant spring, and the law does not save
 
@@ -108,3 +109,64 @@ def test_readings_on_a_mass_like_load() -> None:
     assert base["feasible"] == 1.0
     assert base["compliance_opt"] == pytest.approx(1 / (2.0 * w**2), rel=1e-6)
     assert base["constant"] == pytest.approx(1.0, abs=1e-6)  # inertia only: nothing to pay
+
+
+def test_paper_case_is_the_papers_section_4() -> None:
+    """PAPER_CASE (read from the case defaults) against the paper's Section 4 text: a NACA 0012
+    foil of 10 cm chord in water, m = 0.8221 kg, I_zz = 0.000537 kg m^2, x_G = 0, pivot at one
+    third of the chord, phi = 90 deg, h* = 0.75, alpha0 = 15 deg; U = 0.4 m/s is Anderson et
+    al.'s (1998) towing speed (Re = 40 000 at c = 0.1 m), which the paper adopts."""
+    fluid, foil, motion = (rp.PAPER_CASE[k] for k in ("fluid", "foil", "motion"))
+    assert (fluid["density"], fluid["speed"]) == (1000.0, 0.4)
+    assert (foil["chord"], foil["thickness"], foil["mass"], foil["inertia"], foil["x_cg"]) == \
+        (0.1, 0.12, 0.8221, 0.000537, 0.0)
+    assert foil["pivot"] == pytest.approx(1 / 3, rel=1e-15)
+    assert (motion["h_star"], motion["alpha0_deg"], motion["phase_deg"]) == (0.75, 15.0, 90.0)
+    case = rp.study_case(0.3)
+    assert case.to_dict()["foil"] == foil and case.motion.kind == motion["kind"]
+
+
+def test_no_scheme_saves_more_than_the_negative_work(quick_study: tuple[Path, rp.Study]) -> None:
+    """Every scheme does the rigid drive's net work (docs/energy.md, section 2), so its saving
+    per W+ is at most min(|W-|, W+) / W+: a conservation check on the study's own numbers."""
+    _, study = quick_study
+    for joint in ("lateral", "rotational"):
+        bound = claims.saving_bound(study.table, joint)
+        assert np.all((bound >= 0) & (bound <= 1))
+        for scheme in ("constant", "variable", "optimal"):
+            saved = study.table[f"{joint}_{scheme}_saved"]
+            assert np.all(saved <= bound + 1e-9), (joint, scheme, saved - bound)
+
+
+def test_fig4_draws_fractions_of_w_plus_within_its_axis() -> None:
+    """fig4's axis is 'per W+': no curve above the axis top; the paper's savable energy (another
+    base, above 1 when |W-| > W+) is drawn only where it fits and the panel says so."""
+    t = _table(1.0, 0.19, 0.07)
+    t["rotational_rigid_negative_work"] = -1.5 * np.ones_like(t["St_TE"])  # |W-| > W+
+    t["rotational_savable"] = 2 * 1.5 / (1 + 1.5) * np.ones_like(t["St_TE"])  # 1.2
+    fig = report.fig4(rp.Study(t, {}))
+    lateral, rotational = fig.axes
+    for ax in (lateral, rotational):
+        assert "W+" in ax.get_ylabel()
+        top = ax.get_ylim()[1]
+        for line in ax.get_lines():
+            y = np.asarray(line.get_ydata(), dtype=float)
+            assert np.all(y[np.isfinite(y)] <= top), line.get_label()
+    assert not lateral.texts
+    (note,) = rotational.texts
+    assert "120 %" in note.get_text() and "|W-| > W+" in note.get_text()
+
+
+def test_study_dataset_units_come_from_the_registry(quick_study: tuple[Path, rp.Study]) -> None:
+    """sweep.nc of the study: CF Conventions, and every variable's unit is the registry's."""
+    import xarray as xr
+
+    from caudal import quantities
+
+    out, _ = quick_study
+    with xr.open_dataset(out / "sweep.nc", engine="h5netcdf") as ds:
+        assert ds.attrs["Conventions"].startswith("CF-")
+        for name in [*ds.data_vars, "St_TE"]:
+            assert ds[name].attrs["units"] == quantities.unit(name), name
+        assert ds["lateral_rigid_positive_work"].attrs["units"] == "J/m"
+        assert ds["lateral_compliance_opt"].attrs["units"] == "m/(N/m)"

@@ -1,4 +1,4 @@
-"""Sweep files, the results store and the sweep table (caudal.sweep, caudal.store).
+"""Sweep files, the results store and the sweep table (caudal.sweep and caudal.sweep.store).
 
 Every computed case here uses coarse numerics (2 cycles of 24 steps): the tests check the
 bookkeeping, not the physics.
@@ -18,7 +18,6 @@ import pytest
 from caudal.case import case_from_dict
 from caudal.cli import main
 from caudal.errors import CaseError, DivergenceError, InputError
-from caudal.store import Store, case_key
 from caudal.sweep import (
     flatten_summary,
     load_sweep,
@@ -28,6 +27,7 @@ from caudal.sweep import (
     run_cases,
     run_sweep,
 )
+from caudal.sweep.store import Store, case_key
 
 COARSE = '[base.numerics]\ncycles = 2\nsteps_per_cycle = 24\naverage_cycles = 1\n'
 COARSE_DICT = {"numerics": {"cycles": 2, "steps_per_cycle": 24, "average_cycles": 1}}
@@ -425,3 +425,22 @@ def test_plot_map_feasibility_boundary():
     assert "h* = 0.75" in fig.get_suptitle() and "U = 0.4 m/s" in fig.get_suptitle()
     with pytest.raises(InputError, match="further axis|not an axis"):
         plot_map(ds, "motion.st_te", "motion.h_star", "lateral_feasible")
+
+
+def test_wake_method_and_threads_reach_the_flow_and_the_store_key():
+    """[numerics] wake_method and threads are case keys: FlowSettings carries them (no
+    environment variable decides), they are part of the store key, and the tree code gives the
+    direct sums' C_T to its accuracy (a second route to the same number)."""
+    from caudal.simulation import build_settings, simulate
+
+    cases = {m: case_from_dict({"numerics": {**COARSE_DICT["numerics"], "wake_method": m}})
+             for m in ("direct", "tree")}
+    two = case_from_dict({"numerics": {**COARSE_DICT["numerics"], "threads": 2}})
+    default = case_from_dict(COARSE_DICT)
+    assert len({case_key(c) for c in (*cases.values(), two, default)}) == 4
+    assert build_settings(cases["tree"]).wake_method == "tree"
+    assert (build_settings(two).threads, build_settings(default).threads) == (2, 1)
+    c_t = {m: simulate(c).summary()["C_T"] for m, c in cases.items()}
+    assert c_t["tree"] == pytest.approx(c_t["direct"], rel=1e-8)
+    with pytest.raises(CaseError, match="numerics.wake_method"):
+        case_from_dict({"numerics": {"wake_method": "fmm"}})

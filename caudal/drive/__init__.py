@@ -1,7 +1,10 @@
 """Actuators driving the foil through springs: inertia, harmonics, compliance and energy.
 
 Arrays in, arrays out: nothing here imports :mod:`caudal.flow`, so loads from a caudal
-simulation, a measurement or CFD are treated alike. Equation numbers refer to the founding paper
+simulation, a measurement or CFD are treated alike. Series and parallel springs, their schedules,
+and the DC motor and gearbox that turn mechanical work into battery energy
+(:mod:`caudal.drive.motor`, :mod:`caudal.drive.search`) are all post-processes of one joint's
+displacement and load. Equation numbers refer to the founding paper
 (Section 3, Eqs. 12-40); the energy accounting is written down in ``docs/energy.md``.
 """
 
@@ -21,7 +24,7 @@ from caudal.drive.compliance import (
     first_harmonic_power,
 )
 from caudal.drive.data import detect_cycles, read_joint_csv, validate_joint_data
-from caudal.drive.design import JointDesign, design_joint, format_design
+from caudal.drive.design import SCHEMES, SERIES_SCHEMES, JointDesign, design_joint, format_design
 from caudal.drive.energy import (
     SchemeEnergy,
     foil_work,
@@ -35,10 +38,47 @@ from caudal.drive.inertia import (
     inertial_loads,
     inertial_loads_from_centre_of_mass,
 )
+from caudal.drive.motor import (
+    ElectricalEnergy,
+    JointMotion,
+    Motor,
+    battery_energies,
+    electrical_energy,
+    joint_motion,
+    optimal_gear_ratio,
+)
 from caudal.drive.optimal import OptimalSchedule, optimal_schedule
+from caudal.drive.parallel import (
+    SeriesParallel,
+    StiffnessSchedule,
+    best_constant_stiffness,
+    best_series_parallel,
+    least_squares_stiffness,
+    optimal_stiffness_schedule,
+)
+from caudal.drive.schemes import BestDrive, ParallelDesign
+from caudal.drive.search import ElectricalDesign
 from caudal.drive.variable import LawResult, deflection_bounds, variable_compliance_law
 
 __all__ = [
+    "SCHEMES",
+    "SERIES_SCHEMES",
+    "BestDrive",
+    "ElectricalDesign",
+    "ElectricalEnergy",
+    "JointMotion",
+    "Motor",
+    "ParallelDesign",
+    "SeriesParallel",
+    "StiffnessSchedule",
+    "battery_energies",
+    "best_constant_stiffness",
+    "best_series_parallel",
+    "electrical_energy",
+    "joint_motion",
+    "least_squares_stiffness",
+    "optimal_gear_ratio",
+    "optimal_stiffness_schedule",
     "FirstHarmonicPower",
     "Harmonics",
     "JointDesign",

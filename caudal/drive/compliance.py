@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
-from caudal.drive.energy import interval_works
+from caudal.drive.energy import interval_works, min_positive_affine
 
 FloatArray = NDArray[np.float64]
 
@@ -100,8 +100,21 @@ def first_harmonic_power(
     return FirstHarmonicPower(float(p0), float(x11), float(x12), float(y11), float(y12))
 
 
-def _spectral_derivative(values: FloatArray, period: float) -> FloatArray:
-    """d/dt of a periodic signal sampled at n uniform points of one period (Nyquist dropped)."""
+def spectral_derivative(values: FloatArray, period: float) -> FloatArray:
+    """d/dt of a periodic signal sampled at n uniform points of one period (Nyquist dropped).
+
+    Parameters
+    ----------
+    values : ndarray, shape (n,)
+        Samples at ``t_0 + j T / n``, j = 0 ... n-1 (endpoint excluded).
+    period : float
+        T [s].
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The derivative [unit/s]; exact for a signal band-limited below the Nyquist frequency.
+    """
     n = values.size
     wavenumber = 2.0 * np.pi * np.fft.rfftfreq(n, d=period / n)
     spectrum = np.fft.rfft(values) * 1j * wavenumber
@@ -141,7 +154,7 @@ def direct_p3_compliance(
     products that land on 2w.
     """
     x, f = np.asarray(displacement, float), np.asarray(load, float)
-    x_rate, f_rate = _spectral_derivative(x, period), _spectral_derivative(f, period)
+    x_rate, f_rate = spectral_derivative(x, period), spectral_derivative(f, period)
     kernel = np.exp(-2j * 2.0 * np.pi * np.arange(x.size) / x.size)
 
     def p3_squared(compliance: float) -> float:
@@ -190,17 +203,4 @@ def best_constant_compliance(
     x, f = np.asarray(displacement, float), np.asarray(load, float)
     a, _ = interval_works(x, f, np.zeros_like(f))
     b, _ = interval_works(np.zeros_like(x), f, f)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        breaks = -a / b
-    inside = breaks[np.isfinite(breaks) & (breaks >= lower) & (breaks <= upper)]
-    ends = [lower] + ([upper] if np.isfinite(upper) else [])
-    candidates = np.concatenate([inside, ends])
-    values = np.concatenate(
-        [
-            np.maximum(a[None, :] + chunk[:, None] * b[None, :], 0.0).sum(axis=1)
-            for chunk in np.array_split(candidates, max(1, candidates.size // 256))
-        ]
-    )
-    best = values.min()
-    tied = candidates[values <= best + 1e-12 * max(abs(best), float(np.sum(np.abs(a))))]
-    return float(np.clip(prefer, tied.min(), tied.max()))
+    return min_positive_affine(a, b, lower, upper, prefer)

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import csv
 import math
+from array import array
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from caudal.errors import InputError
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 CLOSURE_TOLERANCE = 0.02
 MIN_ROWS = 8
 
@@ -202,32 +205,90 @@ def fold_to_cycle(
     return grid, folded
 
 
-def _parse_rows(path: Path) -> tuple[list[str], list[list[str]]]:
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read: {exc}") from exc
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
+COLUMNS = ("t", "x", "f")
+MAGNITUDE = (1e-30, 1e30)
+"""Smallest and largest magnitude of a non-zero value of each column (in its unit): beyond,
+the energies (products of loads, displacements and their rates) over- or underflow."""
+
+
+def _data_lines(fh: Iterable[str]) -> Iterator[tuple[int, str]]:
+    """``(line number, line)`` of the lines that are neither blank nor ``#`` comments."""
+    for number, line in enumerate(fh, start=1):
+        if line.strip() and not line.lstrip().startswith("#"):
+            yield number, line
+
+
+def _header_index(path: Path, header: list[str]) -> list[int]:
+    """Positions of the t, x, f columns in the header (each exactly once)."""
+    if len(header) == 1 and ";" in header[0]:
+        raise InputError(f"{path}: the header {header[0]!r} is separated by ';'; caudal reads "
+                         "comma-separated files: save it with ',' as the separator (and '.' as "
+                         "the decimal point)")
+    for name in COLUMNS:
+        if header.count(name) > 1:
+            raise InputError(f"{path}: column {name!r} appears {header.count(name)} times in "
+                             f"the header ({','.join(header)}); keep one")
+        if name not in header:
+            raise InputError(f"{path}: missing column {name!r} (header: {','.join(header)})")
+    return [header.index(name) for name in COLUMNS]
+
+
+def _stream_columns(path: Path, fh: Iterable[str]) -> tuple[list[FloatArray], IntArray]:
+    """Read t, x, f row by row (only these three columns are kept) and each row's line number."""
+    current = [0]
+
+    def source() -> Iterator[str]:
+        for number, line in _data_lines(fh):
+            current[0] = number
+            yield line
+
+    reader = csv.reader(source())
+    header = next(reader, None)
+    if header is None:
         raise InputError(f"{path}: the file is empty")
-    rows = list(csv.reader(lines))
-    return [h.strip() for h in rows[0]], rows[1:]
-
-
-def _column(path: Path, header: list[str], rows: list[list[str]], name: str) -> FloatArray:
-    if name not in header:
-        raise InputError(f"{path}: missing column {name!r} (header: {','.join(header)})")
-    k = header.index(name)
-    values = np.empty(len(rows))
-    for i, row in enumerate(rows):
+    t, x, f = _header_index(path, [h.strip() for h in header])
+    values = [array("d") for _ in COLUMNS]
+    numbers = array("q")
+    for row in reader:
         try:
-            values[i] = float(row[k])
+            values[0].append(float(row[t]))
+            values[1].append(float(row[x]))
+            values[2].append(float(row[f]))
         except (IndexError, ValueError):
-            cell = row[k] if k < len(row) else ""
+            raise _bad_cell(path, current[0], row, (t, x, f)) from None
+        numbers.append(current[0])
+    return [np.frombuffer(v, dtype=np.float64) for v in values], np.frombuffer(numbers, np.int64)
+
+
+def _bad_cell(path: Path, number: int, row: list[str], index: tuple[int, ...]) -> InputError:
+    for k, name in zip(index, COLUMNS, strict=True):
+        cell = row[k] if k < len(row) else ""
+        try:
+            float(cell)
+        except ValueError:
+            return InputError(f"{path}: line {number}, column {name!r}: not a number: {cell!r}")
+    return InputError(f"{path}: line {number}: unreadable row")
+
+
+def _check_rows(path: Path, columns: list[FloatArray], numbers: IntArray) -> None:
+    """NaN, infinity, magnitudes beyond :data:`MAGNITUDE` and time order, by file line."""
+    for name, values in zip(COLUMNS, columns, strict=True):
+        size = np.abs(values)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise InputError(f"{path}: line {numbers[bad[0]]}, column {name}: NaN or infinite "
+                             "value")
+        bad = np.flatnonzero((size > MAGNITUDE[1]) | ((size < MAGNITUDE[0]) & (size > 0)))
+        if bad.size:
             raise InputError(
-                f"{path}: row {i + 2}, column {name!r}: not a number: {cell!r}"
-            ) from None
-    return values
+                f"{path}: line {numbers[bad[0]]}, column {name}: {values[bad[0]]:.3g} is beyond "
+                f"{MAGNITUDE[0]:g} ... {MAGNITUDE[1]:g} in magnitude; give SI units (s, m or "
+                "rad, N/m or N m/m)")
+    step = np.diff(columns[0])
+    if step.size and np.any(step <= 0):
+        k = int(np.flatnonzero(step <= 0)[0]) + 1
+        raise InputError(f"{path}: line {numbers[k]}, column t: time is not strictly increasing "
+                         f"(t = {columns[0][k]:.6g} after {columns[0][k - 1]:.6g})")
 
 
 def read_joint_csv(path: str | Path) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -237,8 +298,10 @@ def read_joint_csv(path: str | Path) -> tuple[FloatArray, FloatArray, FloatArray
     ----------
     path : str or Path
         CSV file with a header row naming the columns ``t`` [s], ``x`` [m or rad] and ``f``
-        [N/m or N m/m] (any order; other columns are ignored; lines starting with ``#`` are
-        comments). The rows must span whole cycles (see module notes), uniform or not.
+        [N/m or N m/m] (any order, each once; other columns are ignored; lines starting with
+        ``#`` and blank lines are skipped; a UTF-8 byte-order mark is allowed). The rows must
+        span whole cycles (see module notes), uniform or not. The file is streamed: only the
+        three columns are kept, as floats (memory about 24 bytes per row).
 
     Returns
     -------
@@ -247,12 +310,17 @@ def read_joint_csv(path: str | Path) -> tuple[FloatArray, FloatArray, FloatArray
     Raises
     ------
     caudal.errors.InputError
-        Unreadable file, missing column, non-numeric cell, NaN, non-monotonic time, constant
-        x, less than one cycle or not whole cycles; the message names the problem.
+        Unreadable file, missing or repeated column, a ';'-separated file, non-numeric cell,
+        NaN, a value beyond :data:`MAGNITUDE`, non-monotonic time, constant x, less than one
+        cycle or not whole cycles; the message names the problem and the file's line.
     """
     path = Path(path)
-    header, rows = _parse_rows(path)
-    columns = [_column(path, header, rows, name) for name in ("t", "x", "f")]
+    try:
+        with path.open(encoding="utf-8-sig", newline="") as fh:  # utf-8-sig: Excel's BOM
+            columns, numbers = _stream_columns(path, fh)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+    _check_rows(path, columns, numbers)
     try:
         t, x, f = validate_joint_data(*columns)
         detect_cycles(t, x)

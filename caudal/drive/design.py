@@ -30,16 +30,29 @@ from caudal.drive.energy import (
     scheme_energy,
 )
 from caudal.drive.harmonics import Harmonics, fourier_harmonics
+from caudal.drive.motor import Motor
 from caudal.drive.optimal import OptimalSchedule, optimal_schedule
+from caudal.drive.schemes import (
+    PARALLEL_SCHEMES,
+    SCHEMES,
+    SERIES_SCHEMES,
+    BestDrive,
+    ParallelDesign,
+    best_drive,
+    electrical_schemes,
+    parallel_schemes,
+)
+from caudal.drive.search import CycleGrid, ElectricalDesign
 from caudal.drive.variable import LawResult, variable_compliance_law
 from caudal.errors import InputError
 
 FloatArray = NDArray[np.float64]
 UNITS = {
-    "lateral": {"x": "m", "f": "N/m", "c": "m/(N/m)"},
-    "rotational": {"x": "rad", "f": "N m/m", "c": "rad/(N m/m)"},
+    "lateral": {"x": "m", "f": "N/m", "c": "m/(N/m)", "k": "N/m per m", "n": "rad/m"},
+    "rotational": {"x": "rad", "f": "N m/m", "c": "rad/(N m/m)", "k": "N m/rad per m",
+                   "n": "-"},
 }
-SCHEMES = ("rigid", "constant", "variable", "optimal")
+__all__ = ["SCHEMES", "SERIES_SCHEMES", "JointDesign", "design_joint", "format_design"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +103,14 @@ class JointDesign:
     displacement_harmonics, load_harmonics : Harmonics
         Harmonic content over the analysed cycles, phases relative to the displacement's
         fundamental (time origin at its maximum).
+    springs : ParallelDesign
+        The parallel and series-parallel schemes (:mod:`caudal.drive.schemes`).
+    motor : Motor or None
+        The joint's motor, gearbox and span, when given.
+    electrical : dict of ElectricalDesign or None
+        Battery energy of every scheme (None without a motor).
+    best : BestDrive
+        The cheapest scheme, by battery energy with a motor, else by charged mechanical cost.
     """
 
     dof: str
@@ -118,22 +139,55 @@ class JointDesign:
     load: FloatArray
     displacement_harmonics: Harmonics
     load_harmonics: Harmonics
+    springs: ParallelDesign
+    motor: Motor | None
+    electrical: dict[str, ElectricalDesign] | None
+    best: BestDrive
 
     def scheme(self, name: str) -> SchemeEnergy:
-        """The scheme called ``name`` (one of rigid, constant, variable, optimal)."""
+        """The scheme called ``name`` (one of :data:`SCHEMES`)."""
         if name not in SCHEMES:
             raise KeyError(name)
+        if name not in SERIES_SCHEMES:
+            return self.springs.scheme(name)
         result: SchemeEnergy = getattr(self, name)
         return result
 
+    def energies(self) -> dict[str, SchemeEnergy]:
+        """Every scheme's mechanical energies by name (:data:`SCHEMES`)."""
+        return {name: self.scheme(name) for name in SCHEMES}
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON-able dict: compliance_opt, feasible and the four schemes' energies."""
+        """JSON-able dict: compliance_opt, feasible, every scheme's energies and the best drive.
+
+        Parallel schemes carry their constant ``stiffness`` (and ``compliance`` for
+        ``series_parallel``); with a motor every scheme carries ``electrical``.
+        """
         out: dict[str, Any] = {
             "compliance_opt": float(self.compliance_opt),
             "feasible": bool(self.feasible),
         }
         out.update({name: self.scheme(name).to_dict() for name in SCHEMES})
-        return out
+        sp = self.springs
+        out["parallel"]["stiffness"] = sp.stiffness_constant
+        out["series_parallel"].update(stiffness=sp.series_parallel.stiffness,
+                                      compliance=sp.series_parallel.compliance)
+        out.update(stiffness_opt=sp.stiffness_opt, stiffness_rms=sp.stiffness_rms,
+                   parallel_feasible=sp.feasible)
+        if self.electrical is not None:
+            for name, design in self.electrical.items():
+                out[name]["electrical"] = design.to_dict()
+        out["best"] = self.best.to_dict()
+        return _finite_or_none(out)
+
+
+def _finite_or_none(value: Any) -> Any:
+    """A copy of nested dicts with every non-finite float replaced by None (JSON null)."""
+    if isinstance(value, dict):
+        return {key: _finite_or_none(v) for key, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def _check_options(
@@ -250,6 +304,10 @@ def design_joint(
     period: float | None = None,
     n_harmonics: int = 10,
     law_regularisation: float = 0.05,
+    stiffness_min: float = 0.0,
+    stiffness_max: float | None = None,
+    motor: Motor | None = None,
+    speed: float | None = None,
 ) -> JointDesign:
     """Design the spring of one joint: rigid, constant, variable and optimal compliance.
 
@@ -280,6 +338,14 @@ def design_joint(
     law_regularisation : float, optional
         eps of the paper's law near load zeros, as a fraction of the load's first-harmonic
         amplitude (see :mod:`caudal.drive.variable`).
+    stiffness_min, stiffness_max : float, optional
+        Parallel stiffness bounds [N/m per m or N m/rad per m]; None means no upper bound. A
+        negative ``stiffness_min`` admits negative-stiffness mechanisms.
+    motor : Motor, optional
+        Motor, gearbox and span of the joint: every scheme is then priced in battery energy
+        and the best drive is chosen by it (:mod:`caudal.drive.search`).
+    speed : float, optional
+        Forward speed [m/s], for the battery energy per metre travelled.
 
     Returns
     -------
@@ -314,6 +380,20 @@ def design_joint(
         for d in deflections
     ]
     p3, phi_al = coeffs.oscillation(c_op)  # Eqs. (33)-(34)
+    k_bounds = (float(stiffness_min), math.inf if stiffness_max is None else float(stiffness_max))
+    _check_stiffness(k_bounds)
+    springs = parallel_schemes(cyc.grid, cyc.displacement, cyc.load, stiffness_bounds=k_bounds,
+                               compliance_bounds=bounds, tuning_cost=tuning_cost,
+                               series_optimal=schemes[3])
+    energies = dict(zip(SERIES_SCHEMES, schemes, strict=True))
+    energies.update({name: springs.scheme(name) for name in PARALLEL_SCHEMES})
+    electrical = None
+    if motor is not None:
+        travel = speed * cyc.period if speed else None
+        grid = CycleGrid(cyc.grid, cyc.displacement, cyc.load, travel)
+        electrical = electrical_schemes(grid, motor, energies, stiffness_bounds=k_bounds,
+                                        compliance_bounds=bounds,
+                                        charge_tuning=tuning_cost == "stored_energy")
     return JointDesign(
         dof=dof,
         period=cyc.period,
@@ -343,14 +423,88 @@ def design_joint(
         load=cyc.load,
         displacement_harmonics=cyc.x_rel,
         load_harmonics=cyc.f_rel,
+        springs=springs,
+        motor=motor,
+        electrical=electrical,
+        best=best_drive(energies, electrical),
     )
 
 
-def _scheme_row(name: str, compliance: str, s: SchemeEnergy) -> str:
+def _check_stiffness(bounds: tuple[float, float]) -> None:
+    lo, hi = bounds
+    if math.isnan(lo) or math.isnan(hi) or lo > hi or lo == math.inf or hi == -math.inf:
+        raise ValueError("stiffness bounds must satisfy stiffness_min <= stiffness_max")
+
+
+def _saving(fraction: float) -> str:
+    """'saves 3.1 %' or 'costs 12.1 % more' (never a negative saving)."""
+    if not np.isfinite(fraction):
+        return "n/a"
+    if fraction >= 0.0:
+        return f"saves {100 * fraction:.2f} %"
+    return f"costs {-100 * fraction:.2f} % more"
+
+
+def _spring_text(design: JointDesign, name: str) -> str:
+    """The spring parameter of a scheme as shown in the table."""
+    if name == "rigid":
+        return "-"
+    if name == "constant":
+        return f"C={design.compliance_constant:.4g}"
+    if name == "parallel":
+        return f"k={design.springs.stiffness_constant:.4g}"
+    if name == "series_parallel":
+        sp = design.springs.series_parallel
+        return f"k={sp.stiffness:.3g},C={sp.compliance:.3g}"
+    return "schedule"
+
+
+def _scheme_row(name: str, spring: str, s: SchemeEnergy) -> str:
     return (
-        f"  {name:<9} {compliance:>11} {s.positive_work:>11.4g} {s.negative_work:>11.4g} "
-        f"{s.net_work:>11.4g} {s.tuning_work:>11.4g} {100 * s.saved_fraction:>7.2f} %"
+        f"  {name:<25} {spring:>22} {s.positive_work:>10.4g} {s.negative_work:>10.4g} "
+        f"{s.net_work:>10.4g} {s.tuning_work:>10.4g} {s.rms_load:>10.4g}  "
+        f"{_saving(s.saved_fraction)}"
     )
+
+
+def _header(design: JointDesign) -> list[str]:
+    u = UNITS[design.dof]
+    status = "feasible" if design.feasible else "INFEASIBLE (outside the compliance bounds)"
+    k_status = "feasible" if design.springs.feasible else "INFEASIBLE (outside the bounds)"
+    law = design.law
+    closed = ("" if law.periodic else
+              " (its schedule did not close over one cycle: the drift was removed)")
+    sp = design.springs
+    return [
+        f"{design.dof} joint: period {design.period:.6g} s, {design.cycles} cycle(s) averaged, "
+        f"{design.time.size - 1} points per cycle",
+        f"  optimum constant compliance (Eq. 36): {design.compliance_opt:.6g} {u['c']}  [{status}]",
+        f"  check, full-signal minimum of P3:     {design.compliance_direct:.6g} {u['c']}",
+        f"  best constant spring within bounds:   {design.compliance_constant:.6g} {u['c']}",
+        f"  parallel stiffness, least positive work: {sp.stiffness_opt:.6g} {u['k']}  "
+        f"[{k_status}]; least mean squared load: {sp.stiffness_rms:.6g}",
+        f"  load higher-harmonic share: {design.load_harmonics.higher_harmonic_share:.4g}; "
+        f"savable fraction of the rigid drive (Fig. 4): {100 * design.savable_fraction:.2f} %",
+        f"  paper's law (Eqs. 37-40): at lower bound {100 * law.fraction_lower:.1f} % of the "
+        f"cycle, at upper bound {100 * law.fraction_upper:.1f} %,",
+        f"    asks for negative compliance {100 * law.fraction_negative:.1f} %{closed}",
+    ]
+
+
+def _electrical_lines(design: JointDesign) -> list[str]:
+    if design.electrical is None:
+        return []
+    u = UNITS[design.dof]
+    lines = ["", f"  {'battery, per cycle':<25} {'energy J':>10} {'copper J':>10} "
+             f"{'friction J':>10} {'gear J':>10} {'braking J':>10} {'ratio ' + u['n']:>12} "
+             f"{'rms N m':>9} {'peak rad/s':>10}  saving"]
+    for name in SCHEMES:
+        e = design.electrical[name].energy
+        lines.append(
+            f"  {name:<25} {e.energy:>10.4g} {e.copper_loss:>10.4g} {e.friction_loss:>10.4g} "
+            f"{e.gear_loss:>10.4g} {e.braking_loss:>10.4g} {e.gear_ratio:>12.4g} "
+            f"{e.rms_torque:>9.3g} {e.peak_speed:>10.4g}  {_saving(e.saved_fraction)}")
+    return lines
 
 
 def format_design(design: JointDesign) -> str:
@@ -366,31 +520,31 @@ def format_design(design: JointDesign) -> str:
         Text without a trailing newline.
     """
     u = UNITS[design.dof]
-    status = "feasible" if design.feasible else "INFEASIBLE (outside the compliance bounds)"
-    law = design.law
-    lines = [
-        f"{design.dof} joint: period {design.period:.6g} s, {design.cycles} cycle(s) averaged, "
-        f"{design.time.size - 1} points per cycle",
-        f"  optimum constant compliance (Eq. 36): {design.compliance_opt:.6g} {u['c']}  [{status}]",
-        f"  check, full-signal minimum of P3:     {design.compliance_direct:.6g} {u['c']}",
-        f"  best constant spring within bounds:   {design.compliance_constant:.6g} {u['c']}",
-        f"  load higher-harmonic share: {design.load_harmonics.higher_harmonic_share:.4g}; "
-        f"savable fraction of the rigid drive (Fig. 4): {100 * design.savable_fraction:.2f} %",
-        f"  paper's law (Eqs. 37-40): at lower bound {100 * law.fraction_lower:.1f} % of the "
-        f"cycle, at upper bound {100 * law.fraction_upper:.1f} %,",
-        f"    asks for negative compliance {100 * law.fraction_negative:.1f} %"
-        + ("" if law.periodic else " (not periodic: drift removed)"),
+    lines = _header(design) + [
         "",
-        f"  {'scheme':<9} {'C':>11} {'positive':>11} {'negative':>11} {'net':>11} "
-        f"{'tuning':>11} {'saved':>9}",
+        f"  {'scheme':<25} {'spring':>22} {'positive':>10} {'negative':>10} {'net':>10} "
+        f"{'tuning':>10} {'rms load':>10}  saving",
     ]
-    c_text = {"rigid": "0", "constant": f"{design.compliance_constant:.4g}"}
     for name in SCHEMES:
-        lines.append(_scheme_row(name, c_text.get(name, "varies"), design.scheme(name)))
-    lines.append(
-        f"  work in J/m per cycle; saved = 1 - cost / rigid positive work, tuning cost: "
-        f"{design.tuning_cost}"
-    )
+        lines.append(_scheme_row(name, _spring_text(design, name), design.scheme(name)))
+    lines += [
+        f"  work in J/m per cycle, load in {u['f']}, C in {u['c']}, k in {u['k']}; "
+        f"tuning cost: {design.tuning_cost}",
+        "  saving = 1 - cost / rigid cost, cost = positive actuator work (+ positive tuning "
+        "work when charged):",
+        "  what a drive that cannot regenerate saves; 'savable' (Fig. 4) is the most any "
+        "spring could save a drive",
+        "  that pays for negative work as for positive work.",
+    ]
+    lines += _electrical_lines(design)
+    best = design.best
+    if best.basis == "battery":
+        lines.append(f"  best drive: {best.scheme} at gear ratio {best.gear_ratio:.4g} {u['n']}, "
+                     f"{best.energy:.4g} J per cycle ({_saving(best.saved_fraction)} "
+                     "against the rigid drive)")
+    else:
+        lines.append(f"  best drive (mechanical cost, no motor given): {best.scheme}, "
+                     f"{best.cost:.4g} J/m per cycle ({_saving(best.saved_fraction)})")
     if design.tuning_cost == "free":
         lines.append(
             f"  note: tuning is not charged, and the optimal schedule lets the tuning mechanism "

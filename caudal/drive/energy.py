@@ -13,6 +13,12 @@ d are linear, and every work is the exact integral of that piecewise-linear mode
 
 Hence ``sum W_j + sum S_j = work on the foil`` exactly (to round-off) for any periodic d, and a
 constant compliance (d = C F) changes neither the net actuator work nor the tuning work (zero).
+
+A parallel spring of stiffness k (from the body to the foil, force ``-k x`` on the foil) changes
+the actuator's load to ``G = F + k x`` and leaves its motion alone. With k varying, its tuning
+mechanism delivers ``Q_j = x_j x_{j+1} (k_{j+1} - k_j) / 2`` on interval j (the change of the
+stored energy ``k x^2 / 2`` at fixed x, see :mod:`caudal.drive.parallel`), and the balance
+``sum W_j + sum S_j + sum Q_j = work on the foil`` still holds exactly.
 """
 
 from __future__ import annotations
@@ -54,6 +60,66 @@ def interval_works(
     actuator = f_mean * (np.diff(x) + np.diff(d))  # Eq. (28)
     tuning = 0.5 * (f[1:] * d[:-1] - f[:-1] * d[1:])
     return actuator, tuning
+
+
+def parallel_tuning_works(displacement: ArrayLike, stiffness: ArrayLike) -> FloatArray:
+    """Work of a parallel spring's tuning mechanism on each interval, ``x_j x_{j+1} dk_j / 2``.
+
+    Parameters
+    ----------
+    displacement : array_like, shape (n+1,)
+        Joint displacement at the nodes [m or rad].
+    stiffness : array_like, shape (n+1,)
+        Parallel stiffness at the nodes [N/m per m or N m/rad per m].
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``Q_j = (k_{j+1} x_{j+1}^2 - k_j x_j^2) / 2 - (kx)bar_j dx_j`` [J/m]: the change of the
+        stored energy ``k x^2 / 2`` minus the work the foil's motion did on the spring.
+    """
+    x, k = np.asarray(displacement, float), np.asarray(stiffness, float)
+    return 0.5 * x[:-1] * x[1:] * np.diff(k)
+
+
+def min_positive_affine(
+    a: ArrayLike, b: ArrayLike, lower: float, upper: float, prefer: float
+) -> float:
+    """Minimiser over ``p`` in [lower, upper] of ``sum_j max(a_j + p b_j, 0)``.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (n,)
+        Interval works at p = 0 [J/m] and their slopes in p.
+    lower, upper : float
+        Bounds of p (either may be infinite, not both on the same side).
+    prefer : float
+        Among equally good values the one closest to ``prefer`` is returned.
+
+    Returns
+    -------
+    float
+
+    Notes
+    -----
+    The objective is convex and piecewise linear in p, so its global minimum lies at a finite
+    bound or a breakpoint ``-a_j / b_j``; all are evaluated (exact, no iteration).
+    """
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        breaks = -a / b
+    inside = breaks[np.isfinite(breaks) & (breaks >= lower) & (breaks <= upper)]
+    ends = [e for e in (lower, upper) if np.isfinite(e)]
+    candidates = np.concatenate([inside, ends, [float(np.clip(prefer, lower, upper))]])
+    values = np.concatenate(
+        [
+            np.maximum(a[None, :] + chunk[:, None] * b[None, :], 0.0).sum(axis=1)
+            for chunk in np.array_split(candidates, max(1, candidates.size // 256))
+        ]
+    )
+    best = values.min()
+    tied = candidates[values <= best + 1e-12 * max(abs(best), float(np.sum(np.abs(a))))]
+    return float(np.clip(prefer, tied.min(), tied.max()))
 
 
 def foil_work(displacement: ArrayLike, load: ArrayLike) -> float:
@@ -122,6 +188,17 @@ class SchemeEnergy:
         F = 0 and d != 0, nan where both vanish).
     actuator_power, tuning_power : ndarray, shape (n,)
         Interval-mean actuator and tuning powers [W/m], at the interval midpoints.
+    load : ndarray, shape (n+1,)
+        Actuator load at the nodes [N/m or N m/m]: ``F`` for series schemes, ``F + k x`` with a
+        parallel spring.
+    stiffness : ndarray, shape (n+1,)
+        Parallel stiffness at the nodes [N/m per m or N m/rad per m]; zeros without one.
+    rms_load : float
+        Root mean square of the actuator load over the cycle [N/m or N m/m] (trapezoid); the
+        copper loss of a motor follows its square.
+    cost : float
+        Charged cost per cycle [J/m] for a drive that cannot regenerate: positive actuator work
+        (+ positive tuning work when ``tuning_cost = "stored_energy"``).
     """
 
     positive_work: float
@@ -136,10 +213,15 @@ class SchemeEnergy:
     compliance: FloatArray = field(default_factory=lambda: np.zeros(0))
     actuator_power: FloatArray = field(default_factory=lambda: np.zeros(0))
     tuning_power: FloatArray = field(default_factory=lambda: np.zeros(0))
+    load: FloatArray = field(default_factory=lambda: np.zeros(0))
+    stiffness: FloatArray = field(default_factory=lambda: np.zeros(0))
+    rms_load: float = 0.0
+    cost: float = 0.0
 
     def to_dict(self) -> dict[str, float | None]:
-        """JSON-able dict with exactly the keys of the ``caudal spring --json`` output."""
-        keys = ("positive_work", "negative_work", "net_work", "tuning_work", "saved_fraction")
+        """JSON-able dict with the keys of the ``caudal spring --json`` output per scheme."""
+        keys = ("positive_work", "negative_work", "net_work", "tuning_work", "saved_fraction",
+                "rms_load")
         return {key: _json_float(getattr(self, key)) for key in keys}
 
 
@@ -162,6 +244,26 @@ def _saved(cost: float, reference: float) -> float:
     return 1.0 - cost / reference if reference > 0.0 else float("nan")
 
 
+def rms(time: ArrayLike, signal: ArrayLike) -> float:
+    """Root mean square of a signal over a closed cycle grid (trapezoid rule).
+
+    Parameters
+    ----------
+    time : array_like, shape (n+1,)
+        Cycle nodes [s].
+    signal : array_like, shape (n+1,)
+        Values at the nodes, last = first.
+
+    Returns
+    -------
+    float
+        In the signal's unit.
+    """
+    t, s = np.asarray(time, float), np.asarray(signal, float)
+    span = float(t[-1] - t[0])
+    return float(np.sqrt(np.trapezoid(s**2, t) / span)) if span > 0 else float("nan")
+
+
 def scheme_energy(
     time: ArrayLike,
     displacement: ArrayLike,
@@ -169,6 +271,7 @@ def scheme_energy(
     deflection: ArrayLike,
     *,
     tuning_cost: str = "free",
+    stiffness: ArrayLike | None = None,
 ) -> SchemeEnergy:
     """Energy accounting of a drive scheme given its spring deflection over a closed cycle.
 
@@ -181,9 +284,12 @@ def scheme_energy(
     load : array_like, shape (n+1,)
         Actuator load [N/m or N m/m], last = first.
     deflection : array_like, shape (n+1,)
-        Spring deflection d = C F [m or rad], last = first; zeros for the rigid drive.
+        Series spring deflection d = C G [m or rad], last = first; zeros without one.
     tuning_cost : {"free", "stored_energy"}, optional
-        Whether the tuning mechanism's positive work is charged in the cost.
+        Whether the tuning mechanisms' positive work is charged in the cost.
+    stiffness : array_like, shape (n+1,), optional
+        Parallel stiffness k at the nodes [N/m per m or N m/rad per m]; the actuator load is
+        then ``G = F + k x`` and ``deflection`` is that of a series spring carrying G.
 
     Returns
     -------
@@ -194,13 +300,17 @@ def scheme_energy(
     t, x, f, d = (np.asarray(a, float) for a in (time, displacement, load, deflection))
     if tuning_cost not in TUNING_COSTS:
         raise ValueError(f"tuning_cost must be one of {TUNING_COSTS}, got {tuning_cost!r}")
-    actuator, tuning = interval_works(x, f, d)
+    k = np.zeros_like(x) if stiffness is None else np.broadcast_to(
+        np.asarray(stiffness, float), x.shape).copy()
+    g = f + k * x  # actuator load with the parallel spring beside it
+    actuator, tuning = interval_works(x, g, d)
+    tuning = tuning + parallel_tuning_works(x, k)
     rigid_actuator, rigid_tuning = interval_works(x, f, np.zeros_like(d))
     cost = _costs(actuator, tuning, tuning_cost)
     reference = _costs(rigid_actuator, rigid_tuning, tuning_cost)
     dt = np.diff(t)
     with np.errstate(divide="ignore", invalid="ignore"):
-        compliance = d / f
+        compliance = d / g
     return SchemeEnergy(
         positive_work=float(np.sum(np.maximum(actuator, 0.0))),
         negative_work=float(np.sum(np.minimum(actuator, 0.0))),
@@ -211,7 +321,11 @@ def scheme_energy(
         saved_fraction_absolute=_saved(cost[1], reference[1]),
         saved_fraction_regenerative=_saved(cost[2], reference[2]),
         deflection=d,
-        compliance=np.where((f == 0.0) & (d != 0.0), np.inf, compliance),
+        compliance=np.where((g == 0.0) & (d != 0.0), np.inf, compliance),
         actuator_power=actuator / dt,
         tuning_power=tuning / dt,
+        load=g,
+        stiffness=k,
+        rms_load=rms(t, g),
+        cost=cost[0],
     )

@@ -18,6 +18,37 @@ LO = 1e-150
 """Lower clamp of squared distances [m^2] so that the shared division stays in range."""
 
 
+@numba.njit(inline="always", fastmath=FAST, error_model="numpy")
+def constants(delta2: float) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """``(c1, c2, lo)`` of the kernel for a squared core radius ``delta2`` [m^2]: the core
+    polynomial ``c1 - r^2 c2`` and the clamp ``lo`` of squared distances."""
+    return 2.0 / delta2, 1.0 / (delta2 * delta2), max(delta2, LO)
+
+
+@numba.njit(inline="always", fastmath=FAST, error_model="numpy")
+def factor_pair(ra: float, rb: float, delta2: float, c1: float, c2: float,
+                lo: float) -> tuple[float, float]:  # pragma: no cover - compiled
+    """``K(d)/conj(d)`` for two squared distances ``ra``, ``rb`` sharing one division.
+
+    ``1/r^2`` outside the core (``1/r_a^2 = r_b^2 / (r_a^2 r_b^2)``), ``c1 - r^2 c2`` inside;
+    the one place the compact blob kernel is written, for the pair sums
+    (:mod:`caudal.flow.kernels`), the image sums and the tree's near field.
+    """
+    pa = ra if ra >= lo else lo
+    pb = rb if rb >= lo else lo
+    r = 1.0 / (pa * pb)
+    ia = pb * r if ra >= delta2 else c1 - ra * c2
+    ib = pa * r if rb >= delta2 else c1 - rb * c2
+    return ia, ib
+
+
+@numba.njit(inline="always", fastmath=FAST, error_model="numpy")
+def factor(ra: float, delta2: float, c1: float, c2: float,
+           lo: float) -> float:  # pragma: no cover - compiled
+    """``K(d)/conj(d)`` for one squared distance (:func:`factor_pair` without the sharing)."""
+    return 1.0 / max(ra, lo) if ra >= delta2 else c1 - ra * c2
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy", boundscheck=False)
 def source_rows(xs: FloatArray, ys: FloatArray, t0: int, t1: int, gx: FloatArray,
                 gy: FloatArray, gq: FloatArray, n: int, delta2: float, su: FloatArray,
@@ -29,9 +60,7 @@ def source_rows(xs: FloatArray, ys: FloatArray, t0: int, t1: int, gx: FloatArray
     Used for the vortex-image sums (sources = images, ``q = -gamma``) and for the near field of
     the tree code.
     """
-    c1 = 2.0 / delta2
-    c2 = 1.0 / (delta2 * delta2)
-    lo = max(delta2, LO)
+    c1, c2, lo = constants(delta2)
     k = t0
     while k + 1 < t1:
         xa = xs[k]
@@ -50,13 +79,10 @@ def source_rows(xs: FloatArray, ys: FloatArray, t0: int, t1: int, gx: FloatArray
             dya = ya - yj
             dxb = xb - xj
             dyb = yb - yj
-            ra = dxa * dxa + dya * dya
-            rb = dxb * dxb + dyb * dyb
-            pa = ra if ra >= lo else lo
-            pb = rb if rb >= lo else lo
-            r = 1.0 / (pa * pb)
-            ia = qj * (pb * r if ra >= delta2 else c1 - ra * c2)
-            ib = qj * (pa * r if rb >= delta2 else c1 - rb * c2)
+            fa, fb = factor_pair(dxa * dxa + dya * dya, dxb * dxb + dyb * dyb, delta2, c1, c2,
+                                 lo)
+            ia = qj * fa
+            ib = qj * fb
             aua += dxa * ia
             ava += dya * ia
             aub += dxb * ib
@@ -74,8 +100,7 @@ def source_rows(xs: FloatArray, ys: FloatArray, t0: int, t1: int, gx: FloatArray
         for j in range(n):
             dxa = xa - gx[j]
             dya = ya - gy[j]
-            ra = dxa * dxa + dya * dya
-            ia = gq[j] * (1.0 / max(ra, lo) if ra >= delta2 else c1 - ra * c2)
+            ia = gq[j] * factor(dxa * dxa + dya * dya, delta2, c1, c2, lo)
             aua += dxa * ia
             ava += dya * ia
         su[k] += aua

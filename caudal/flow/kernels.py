@@ -23,15 +23,19 @@ Implementations of the same sums:
   reassociation and contraction flags only, so that LLVM vectorises the loops (256-bit vectors,
   one packed division per four sources, FMA on the development machine).  Measured difference
   from the numpy reference: below 1e-14 of the largest ``|S_k|`` (required: < 1e-13; tested).
-- optional multithreaded variants of the same sums (``threads`` > 1 or the environment variable
-  ``CAUDAL_THREADS``), off by default: a sweep runs cases in a process pool that already keeps
-  every core busy, and a default case has about a hundred vortices, too few to share.  They
-  differ from the single-threaded sums by rounding only.
+- optional multithreaded variants of the same sums (``threads`` > 1), off by default: a sweep
+  runs cases in a process pool that already keeps every core busy, and a default case has about
+  a hundred vortices, too few to share.  They differ from the single-threaded sums by rounding
+  only.
 - a tree code (:mod:`caudal.flow.tree`) that :func:`wake_sums` selects above
-  :data:`TREE_CROSSOVER` vortices (``method`` or the environment variable
-  ``CAUDAL_WAKE_METHOD`` override the choice);
+  :data:`TREE_CROSSOVER` vortices (``method`` overrides the choice);
 - a plain numpy reference (:func:`wake_sums_numpy`), used in tests and as the in-run baseline of
   the benchmarks (``caudal bench``, ``docs/performance.md``).
+
+A simulation passes ``method`` and ``threads`` explicitly, from
+:class:`caudal.flow.solver.FlowSettings` (set from a case's ``[numerics] wake_method`` and
+``threads``, so both are part of its store key). Only a direct call that leaves them None falls
+back on the environment variables ``CAUDAL_WAKE_METHOD`` and ``CAUDAL_THREADS``.
 
 The shared division is exact to a few rounding errors as long as the products of squared
 distances stay within the double range: squared distances are clamped below at 1e-150 m^2 before
@@ -48,7 +52,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from caudal.flow.blob import LO, source_rows
+from caudal.flow.blob import LO, constants, factor, factor_pair, source_rows
 from caudal.flow.tree import TreeSettings, tree_wake_sums
 
 ComplexArray = NDArray[np.complex128]
@@ -84,10 +88,9 @@ def images(zeta: ComplexArray, radius: float) -> ComplexArray:
 @numba.njit(cache=True, fastmath=_FAST, error_model="numpy", boundscheck=False)
 def _pair_rows(x: FloatArray, y: FloatArray, g: FloatArray, delta2: float, k_start: int,
                k_end: int, su: FloatArray, sv: FloatArray) -> None:  # pragma: no cover
-    """Rows ``k_start <= k < k_end`` of the antisymmetric vortex-vortex sum (pairs j < k)."""
-    c1 = 2.0 / delta2
-    c2 = 1.0 / (delta2 * delta2)
-    lo = max(delta2, _LO)
+    """Rows ``k_start <= k < k_end`` of the antisymmetric vortex-vortex sum (pairs j < k); the
+    kernel is :func:`caudal.flow.blob.factor_pair`, shared with the image sums."""
+    c1, c2, lo = constants(delta2)
     k = k_start
     while k + 1 < k_end:
         xa = x[k]
@@ -108,13 +111,8 @@ def _pair_rows(x: FloatArray, y: FloatArray, g: FloatArray, delta2: float, k_sta
             dya = ya - yj
             dxb = xb - xj
             dyb = yb - yj
-            ra = dxa * dxa + dya * dya
-            rb = dxb * dxb + dyb * dyb
-            pa = ra if ra >= lo else lo
-            pb = rb if rb >= lo else lo
-            q = 1.0 / (pa * pb)  # one division for two pairs
-            ia = pb * q if ra >= delta2 else c1 - ra * c2
-            ib = pa * q if rb >= delta2 else c1 - rb * c2
+            ia, ib = factor_pair(dxa * dxa + dya * dya, dxb * dxb + dyb * dyb, delta2, c1, c2,
+                                 lo)  # one division for two pairs
             ua = dxa * ia
             va = dya * ia
             ub = dxb * ib
@@ -127,8 +125,7 @@ def _pair_rows(x: FloatArray, y: FloatArray, g: FloatArray, delta2: float, k_sta
             sv[j] += ga * va + gb * vb
         dx = xb - xa
         dy = yb - ya
-        r2 = dx * dx + dy * dy
-        inv = 1.0 / max(r2, lo) if r2 >= delta2 else c1 - r2 * c2
+        inv = factor(dx * dx + dy * dy, delta2, c1, c2, lo)
         u = dx * inv
         v = dy * inv
         aub += ga * u
@@ -149,8 +146,7 @@ def _pair_rows(x: FloatArray, y: FloatArray, g: FloatArray, delta2: float, k_sta
         for j in range(k):
             dxa = xa - x[j]
             dya = ya - y[j]
-            ra = dxa * dxa + dya * dya
-            ia = 1.0 / max(ra, lo) if ra >= delta2 else c1 - ra * c2
+            ia = factor(dxa * dxa + dya * dya, delta2, c1, c2, lo)
             ua = dxa * ia
             va = dya * ia
             aua += g[j] * ua

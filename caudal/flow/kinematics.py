@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
 
 
 @dataclass(frozen=True)
@@ -236,3 +237,48 @@ def resolve_harmonic(chord: float, pivot: float, speed: float, h0: float, *,
             raise ValueError(f"no frequency gives st_te = {st_te}")
     f = brentq(mismatch, f_lo, f_hi, xtol=1e-14, rtol=1e-13)
     return float(f), yaw(float(f))
+
+
+# --------------------------------------------------------------------------------------------
+# the body's placement: pose and frame changes (docs/conventions.md)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Body placement and velocity at one instant.
+
+    ``origin`` Z_o [m] inertial position of the body-frame origin; ``rotation`` e^{i theta};
+    ``velocity`` [m/s] of the body-frame origin in body axes; ``yaw_rate`` [rad/s];
+    ``pivot`` Z_p [m]; ``pivot_velocity`` [m/s] inertial.
+    """
+
+    origin: complex
+    rotation: complex
+    velocity: complex
+    yaw_rate: float
+    pivot: complex
+    pivot_velocity: complex
+
+
+def pose_at(state: MotionState, t: float, speed: float, pivot_x: float, i: int = 0,
+            origin: complex = 0j) -> Pose:
+    """Pose of the foil from the motion state (index ``i``) at time ``t`` [s]."""
+    theta = float(state.pitch[i])
+    omega = float(state.pitch_velocity[i])
+    rot = np.exp(1j * theta)
+    pivot = origin + complex(speed * t, float(state.heave[i]))
+    pivot_vel = complex(speed, float(state.heave_velocity[i]))
+    origin = pivot - rot * pivot_x
+    vel_inertial = pivot_vel - 1j * omega * rot * pivot_x
+    return Pose(origin, rot, vel_inertial / rot, omega, pivot, pivot_vel)
+
+
+def to_body(z_inertial: ComplexArray, pose: Pose) -> ComplexArray:
+    """Body-frame coordinates [m] of inertial points."""
+    return (z_inertial - pose.origin) / pose.rotation
+
+
+def to_inertial(z_body: ComplexArray, pose: Pose) -> ComplexArray:
+    """Inertial coordinates [m] of body-frame points."""
+    return pose.origin + pose.rotation * z_body

@@ -26,7 +26,11 @@ from caudal.errors import DivergenceError
 from caudal.flow.body import BodyModel, build_body, laurent_derivative, laurent_eval
 from caudal.flow.geometry import ConformalMap, outline
 from caudal.flow.kernels import images, point_sums_at, wake_sums
-from caudal.flow.kinematics import Motion, MotionState
+from caudal.flow.kinematics import Motion
+from caudal.flow.kinematics import Pose as Pose  # re-exported: defined in kinematics
+from caudal.flow.kinematics import pose_at as pose_at
+from caudal.flow.kinematics import to_body as to_body
+from caudal.flow.kinematics import to_inertial as to_inertial
 from caudal.flow.wake import MergeSettings, merge_wake
 
 ComplexArray = NDArray[np.complex128]
@@ -64,6 +68,13 @@ class FlowSettings:
         Far-wake amalgamation; None keeps every vortex.
     origin : complex
         Inertial position [m] of the pivot at t = 0 (results must not depend on it).
+    wake_method : str
+        How the wake's mutual velocities are summed: ``"auto"`` (direct below
+        :data:`caudal.flow.kernels.TREE_CROSSOVER` vortices, tree code above), ``"direct"``,
+        ``"tree"`` or ``"numpy"`` (see :func:`caudal.flow.kernels.wake_sums`).
+    threads : int
+        Threads of the direct sum (>= 1; used from :data:`caudal.flow.kernels.THREAD_MIN_N`
+        vortices).
     """
 
     speed: float
@@ -76,6 +87,8 @@ class FlowSettings:
     snapshot_steps: tuple[int, ...] = ()
     merge: MergeSettings | None = None
     origin: complex = 0j
+    wake_method: str = "auto"
+    threads: int = 1
 
 
 @dataclass(frozen=True)
@@ -127,23 +140,6 @@ class FlowResult:
 
 
 @dataclass(frozen=True)
-class Pose:
-    """Body placement and velocity at one instant.
-
-    ``origin`` Z_o [m] inertial position of the body-frame origin; ``rotation`` e^{i theta};
-    ``velocity`` [m/s] of the body-frame origin in body axes; ``yaw_rate`` [rad/s];
-    ``pivot`` Z_p [m]; ``pivot_velocity`` [m/s] inertial.
-    """
-
-    origin: complex
-    rotation: complex
-    velocity: complex
-    yaw_rate: float
-    pivot: complex
-    pivot_velocity: complex
-
-
-@dataclass(frozen=True)
 class Foil:
     """A rigid foil section for the flow solver: its map, body model and pivot.
 
@@ -160,35 +156,14 @@ class Foil:
         return cls(cmap, build_body(cmap), pivot_x, chord)
 
 
-def pose_at(state: MotionState, t: float, speed: float, pivot_x: float, i: int = 0,
-            origin: complex = 0j) -> Pose:
-    """Pose of the foil from the motion state (index ``i``) at time ``t`` [s]."""
-    theta = float(state.pitch[i])
-    omega = float(state.pitch_velocity[i])
-    rot = np.exp(1j * theta)
-    pivot = origin + complex(speed * t, float(state.heave[i]))
-    pivot_vel = complex(speed, float(state.heave_velocity[i]))
-    origin = pivot - rot * pivot_x
-    vel_inertial = pivot_vel - 1j * omega * rot * pivot_x
-    return Pose(origin, rot, vel_inertial / rot, omega, pivot, pivot_vel)
-
-
-def to_body(z_inertial: ComplexArray, pose: Pose) -> ComplexArray:
-    """Body-frame coordinates [m] of inertial points."""
-    return (z_inertial - pose.origin) / pose.rotation
-
-
-def to_inertial(z_body: ComplexArray, pose: Pose) -> ComplexArray:
-    """Inertial coordinates [m] of body-frame points."""
-    return pose.origin + pose.rotation * z_body
-
-
 def vortex_velocity(foil: Foil, zeta: ComplexArray, gamma: FloatArray, pose: Pose,
-                    delta: float) -> ComplexArray:
-    """Inertial velocity dZ/dt [m/s] of each wake vortex (complex u + i v)."""
+                    delta: float, *, method: str = "auto", threads: int = 1) -> ComplexArray:
+    """Inertial velocity dZ/dt [m/s] of each wake vortex (complex u + i v); ``method`` and
+    ``threads`` as :attr:`FlowSettings.wake_method` and :attr:`FlowSettings.threads`."""
     body = foil.body
     f = body.motion_coefficients(pose.velocity, pose.yaw_rate)
-    dw = laurent_derivative(f, zeta) + wake_sums(zeta, gamma, body.radius, delta) / TWO_PI_I
+    sums = wake_sums(zeta, gamma, body.radius, delta, method=method, threads=threads)
+    dw = laurent_derivative(f, zeta) + sums / TWO_PI_I
     dz = foil.cmap.dz(zeta)
     conj_u = dw / dz - gamma / (2.0 * TWO_PI_I) * foil.cmap.d2z(zeta) / dz**2  # Routh
     return pose.rotation * np.conj(conj_u)
@@ -308,10 +283,11 @@ def _advance(foil: Foil, wake: _Wake, poses: tuple[Pose, Pose], settings: FlowSe
     """Heun step of the wake from pose[0] to pose[1]."""
     dt = settings.time_step
     zeta0, _ = _locate(foil, wake, poses[0])
-    u0 = vortex_velocity(foil, zeta0, wake.gamma, poses[0], delta)
+    method, threads = settings.wake_method, settings.threads
+    u0 = vortex_velocity(foil, zeta0, wake.gamma, poses[0], delta, method=method, threads=threads)
     pred = _Wake(wake.z + dt * u0, wake.gamma)
     zeta1, _ = _locate(foil, pred, poses[1])
-    u1 = vortex_velocity(foil, zeta1, wake.gamma, poses[1], delta)
+    u1 = vortex_velocity(foil, zeta1, wake.gamma, poses[1], delta, method=method, threads=threads)
     wake.z = wake.z + 0.5 * dt * (u0 + u1)
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from caudal.flow.solver import Pose
+    from caudal.flow.kinematics import Pose
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,7 @@ import json
 import os
 import secrets
 import shutil
+import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,6 +46,7 @@ from caudal.errors import InputError
 __all__ = [
     "STORE_MARKERS",
     "CaseRecord",
+    "DamagedCaseWarning",
     "Store",
     "canonical_json",
     "case_key",
@@ -56,6 +58,10 @@ STORE_MARKERS = ("sweep.json", "cases", ".lock")
 
 KEY_LENGTH = 16
 """Hex digits of the SHA-256 kept in a case key (64 bits)."""
+
+
+class DamagedCaseWarning(UserWarning):
+    """A stored case folder is incomplete or unreadable; the case is computed again."""
 
 
 def canonical_json(value: Any) -> str:
@@ -184,9 +190,12 @@ class Store:
             If another process holds it (another sweep writes the folder).
         """
         check_sweep_dir(self.root)
-        self.root.mkdir(parents=True, exist_ok=True)
-        path = self.root / ".lock"
-        fh = path.open("a+", encoding="utf-8")
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            fh = (self.root / ".lock").open("a+", encoding="utf-8")
+        except OSError as exc:
+            raise InputError(f"cannot create the sweep folder {self.root}: "
+                             f"{exc.strerror or exc}") from None
         try:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:
@@ -228,13 +237,30 @@ class Store:
         return self.cases / key
 
     def record(self, key: str) -> CaseRecord | None:
-        """The stored case ``key``, or None if it is not (completely) stored."""
+        """The stored case ``key``, or None if it is not (completely and readably) stored.
+
+        A case folder whose ``record.json``, ``summary.json`` or ``error.json`` is missing or
+        unreadable (a truncated file, a disk error, a hand edit) is *damaged*: this warns
+        (:class:`DamagedCaseWarning`) and returns None, so the sweep computes the case again and
+        replaces the folder.
+        """
         folder = self.case_dir(key)
+        if not folder.exists():
+            return None
         try:
             raw = json.loads((folder / "record.json").read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+            status = str(raw["status"])
+            payload = {"ok": "summary.json", "failed": "error.json"}[status]
+            if not isinstance(json.loads((folder / payload).read_text(encoding="utf-8")), dict):
+                raise ValueError(f"{payload} does not hold a table")
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            reason = f"{type(exc).__name__}: {exc}" if not isinstance(exc, KeyError) else (
+                f"no entry {exc}")
+            warnings.warn(DamagedCaseWarning(
+                f"damaged case {folder} ({' '.join(reason.split())}); computing it again"),
+                stacklevel=2)
             return None
-        return CaseRecord(key=key, status=str(raw.get("status")),
+        return CaseRecord(key=key, status=status,
                           transient=bool(raw.get("transient", False)),
                           timeseries=bool(raw.get("timeseries", False)), path=folder)
 

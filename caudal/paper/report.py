@@ -1,34 +1,72 @@
-"""Figures and the written report of the paper study (:mod:`caudal.reproduce`).
+"""Figures, the written report and the outputs of the paper study (:mod:`caudal.paper.study`).
 
-Figures use matplotlib's object API (no pyplot). Every number in ``report.md`` is formatted from
-the :class:`~caudal.reproduce.Study`; ``tests/test_reproduce.py`` checks that the report's table
-equals ``sweep.csv``.
+Figures use matplotlib's object API (no pyplot), imported only when a figure is drawn. Every
+number in ``report.md`` is formatted from the :class:`~caudal.paper.study.Study`;
+``tests/test_reproduce.py`` checks that the report's table equals ``sweep.csv``.
 """
 
 from __future__ import annotations
 
 import platform
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from caudal import __version__
-from caudal.reproduce import (
-    MASS_FACTORS,
+from caudal.case import Case
+from caudal.paper.claims import (
     Claim,
-    Study,
     combined_savable,
     combined_saving,
+    evaluate_claims,
+    saving_bound,
+)
+from caudal.paper.savings import fig_savings, savings_section
+from caudal.paper.study import (
+    MASS_FACTORS,
+    PAPER_CASE,
+    Study,
+    run_study,
+    study_case,
+    write_dataset,
+    write_table,
 )
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "CAPTION",
+    "TABLE_COLUMNS",
+    "fig3",
+    "fig4",
+    "fig_readings",
+    "markdown_table",
+    "write_report",
+    "write_outputs",
+    "reproduce",
+]
+
 _QUICK = "QUICK smoke-test numerics, not converged"
-CAPTION = ("NACA 0012 stand-in (12 % Joukowski), c = 0.1 m, U = 0.4 m/s, h* = 0.75, "
-           "alpha0 = 15 deg, phi = 90 deg, pivot at c/3")
+
+
+def _caption() -> str:
+    fluid, foil, motion = PAPER_CASE["fluid"], PAPER_CASE["foil"], PAPER_CASE["motion"]
+    return (f"NACA 0012 stand-in ({100 * foil['thickness']:g} % Joukowski), "
+            f"c = {foil['chord']:g} m, U = {fluid['speed']:g} m/s, h* = {motion['h_star']:g}, "
+            f"alpha0 = {motion['alpha0_deg']:g} deg, phi = {motion['phase_deg']:g} deg, "
+            f"pivot at c/{1 / foil['pivot']:.3g}")
+
+
+CAPTION = _caption()
+"""Figure caption naming the paper's case (:data:`caudal.paper.study.PAPER_CASE`)."""
 
 
 def _figure(w: float, h: float) -> Figure:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(w, h), layout="constrained")
     FigureCanvasAgg(fig)
     return fig
@@ -56,30 +94,59 @@ def fig3(study: Study) -> Figure:
     return fig
 
 
+FIG4_TOP = 1.05
+"""Upper limit of fig4's axes: savings per W+ cannot exceed 1 (:func:`saving_bound`)."""
+
+
 def fig4(study: Study) -> Figure:
-    """Savable energy per cycle: (a) lateral, (b) rotational, as the paper's Fig. 4."""
+    """Energy saved per cycle: (a) lateral, (b) rotational, after the paper's Fig. 4.
+
+    Every curve is a fraction of the rigid drive's positive work W+: the savings of the three
+    schemes and their bound ``min(|W-|, W+) / W+`` (:func:`caudal.paper.claims.saving_bound`).
+    The paper's savable energy ``2|W-| / (W+ + |W-|)`` is on another base, ``(W+ + |W-|)/2``,
+    and exceeds 1 when the foil does net work on the joint (docs/energy.md, section 2); it is
+    drawn dotted up to the top of the axis and its values above are stated on the panel.
+    """
     t = study.table
-    fig = _figure(10, 4)
+    fig = _figure(10, 5)
+    handles: dict[str, Any] = {}
     for ax, joint, tag in zip(fig.subplots(1, 2), ("lateral", "rotational"), ("a", "b"),
                               strict=True):
         st = t["St_TE"]
-        ax.plot(st, t[f"{joint}_savable"], "k-", label="savable (rigid drive, 2|W-|/(W+ + |W-|))")
+        ax.plot(st, saving_bound(t, joint), "k-", label="at most: min(|W-|, W+) / W+")
         ax.plot(st, t[f"{joint}_constant_saved"], "o", mfc="none", label="constant compliance")
         ax.plot(st, t[f"{joint}_variable_saved"], "<", label="variable compliance (paper's law)")
         ax.plot(st, t[f"{joint}_optimal_saved"], "--", color="C2",
                 label="optimal schedule (linear programme)")
+        _paper_savable(ax, st, t[f"{joint}_savable"])
         infeasible = t[f"{joint}_feasible"] < 0.5
         if infeasible.any():
             ax.plot(st[infeasible], np.zeros(infeasible.sum()), "x", color="C3",
                     label="no positive constant compliance (Eq. 36)")
         ax.axhline(0, color="0.6", lw=0.8)
+        ax.set_ylim(top=FIG4_TOP)
         ax.set_xlabel("St_TE [-]")
-        ax.set_ylabel("energy per cycle / rigid positive work [-]")
+        ax.set_ylabel("saved per cycle / rigid drive's W+ [-]")
         ax.set_title(f"({tag}) {joint} actuator")
-        ax.legend(fontsize=7)
+        handles.update(zip(*reversed(ax.get_legend_handles_labels()), strict=True))
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncols=3,
+               fontsize=7)
     fig.suptitle(CAPTION + "\ntuning work charged (drive and tuner cannot regenerate)",
                  fontsize=9)
     return fig
+
+
+def _paper_savable(ax: Any, st: np.ndarray, savable: np.ndarray) -> None:
+    """The paper's savable energy, dotted, hidden above :data:`FIG4_TOP` and said so."""
+    above = savable > FIG4_TOP
+    shown = np.where(above, np.nan, savable)
+    ax.plot(st, shown, ":", color="0.4",
+            label="paper's savable 2|W-|/(W+ + |W-|) (per (W+ + |W-|)/2, Fig. 4)")
+    if above.any():
+        ax.text(0.98, 0.97, f"paper's savable above the axis at {int(above.sum())} points "
+                f"(up to {100 * float(np.nanmax(savable)):.0f} %):\n|W-| > W+, the foil does "
+                "net work on the joint", transform=ax.transAxes, ha="right", va="top",
+                fontsize=7, color="0.3")
 
 
 def fig_readings(study: Study) -> Figure:
@@ -219,10 +286,11 @@ def write_report(study: Study, claims: list[Claim], folder: Path,
              + ", ".join(f"{k} = {v}" for k, v in numerics.items())
              + f". Wall time of this run (cases computed or loaded, post-processing): "
              f"{study.wall_seconds:.1f} s.", "",
-             CAPTION + ". Mass 0.8221 kg/m and I_zz = 0.000537 kg m^2/m about the pivot, "
-             "x_G = 0. Drive and tuner cannot regenerate: saved fractions are relative to the "
-             "rigid drive's positive work and charge the tuner's positive work "
-             "(docs/energy.md).", "",
+             CAPTION + f". Mass {PAPER_CASE['foil']['mass']:g} kg/m and I_zz = "
+             f"{PAPER_CASE['foil']['inertia']:g} kg m^2/m about the pivot, x_G = "
+             f"{PAPER_CASE['foil']['x_cg']:g} m. Drive and tuner cannot regenerate: saved "
+             "fractions are relative to the rigid drive's positive work and charge the tuner's "
+             "positive work (docs/energy.md).", "",
              "![Fig. 3](fig3.png)", "", "![Fig. 4](fig4.png)", "",
              "## Claims", "", "| # | paper's claim | caudal | verdict | why |",
              "|---|---|---|---|---|"]
@@ -241,10 +309,75 @@ def write_report(study: Study, claims: list[Claim], folder: Path,
               "at large angles of attack and St_TE benefits from a leading-edge vortex that a "
               "Kutta-only model cannot shed), and a two-dimensional wake.", ""]
     lines += _readings_section(study)
-    lines += ["![where springs pay off](fig_readings.png)", "",
-              "## Wake at St_TE = 0.3", "", "![wake](wake.png)", "",
+    lines += ["![where springs pay off](fig_readings.png)", ""]
+    lines += savings_section(study.savings)
+    lines += ["## Wake at St_TE = 0.3", "", "![wake](wake.png)", "",
               "## Table (the numbers of sweep.csv)", ""]
     lines += markdown_table(t)
     path = folder / "report.md"
     atomic_write_text(path, "\n".join(lines) + "\n")
     return path
+
+
+def write_outputs(study: Study, out_dir: str | Path, numerics: dict[str, object],
+                  wake_case: Case | None = None) -> list[Path]:
+    """sweep.csv, sweep.nc, fig3.png, fig4.png, fig_readings.png, fig_savings.png, wake.png,
+    wake.gif, report.md."""
+    from caudal import plot
+
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_table(study.table, folder / "sweep.csv")
+    write_dataset(study.table, folder / "sweep.nc")
+    written = [folder / "sweep.csv", folder / "sweep.nc"]
+    figures = [("fig3", fig3(study)), ("fig4", fig4(study)),
+               ("fig_readings", fig_readings(study))]
+    if study.savings:
+        figures.append(("fig_savings", fig_savings(study.savings)))
+    for name, fig in figures:
+        _save(fig, folder / f"{name}.png")
+        written.append(folder / f"{name}.png")
+    if wake_case is not None:
+        written += _write_wake(wake_case, folder, plot)
+    written.append(write_report(study, evaluate_claims(study), folder, numerics))
+    return written
+
+
+def _write_wake(case: Case, folder: Path, plot: Any) -> list[Path]:
+    """wake.png and wake.gif of ``case``; skipped when they exist for the same resolved case."""
+    from caudal.io import atomic_path, atomic_write_text
+    from caudal.simulation import simulate
+    from caudal.sweep.store import case_key
+
+    key = case_key(case)
+    stamp = folder / ".wake.key"
+    paths = [folder / "wake.png", folder / "wake.gif"]
+    if stamp.exists() and stamp.read_text() == key and all(p.exists() for p in paths):
+        return paths
+    snaps = simulate(case).flow.snapshots
+    _save(plot.plot_wake(snaps[-1], case.foil.chord, case=case), paths[0])
+    with atomic_path(paths[1]) as tmp:
+        plot.animate_wake(snaps, tmp, chord=case.foil.chord, case=case)
+    atomic_write_text(stamp, key)
+    return paths
+
+
+def _save(fig: Any, path: Path) -> None:
+    from caudal.io import atomic_path
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
+
+
+def reproduce(out_dir: str | Path = "results/paper", *, jobs: int | None = None,
+              quick: bool = False, executor: Any = None, progress: Any = None) -> Study:
+    """Run the study and write all its outputs into ``out_dir``."""
+    study = run_study(out_dir, jobs=jobs, quick=quick, executor=executor, progress=progress)
+    wake = study_case(0.3, quick=quick)
+    n = wake.numerics
+    numerics: dict[str, object] = {
+        "steps per cycle": int(n.steps_per_cycle or 0), "cycles": int(n.cycles or 0),
+        "averaged cycles": n.average_cycles, "blob core / c": n.core_radius,
+        "release fraction": n.release_fraction, "wake merging": n.wake_merge}
+    write_outputs(study, out_dir, numerics, wake_case=wake)
+    return study

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from caudal.drive import JointDesign, design_joint, fourier_harmonics
+from caudal.drive import JointDesign, actuator_load, design_joint, fourier_harmonics
 
 FloatArray = NDArray[np.float64]
 
@@ -59,8 +59,9 @@ class LoadHistory:
 
 def _designs(hist: LoadHistory, *, mass_factor: float = 1.0, load_sign: float = -1.0,
              tuning_cost: str = "stored_energy") -> tuple[JointDesign, JointDesign]:
-    fa = mass_factor * hist.inertial_force + load_sign * hist.force_y  # Eq. (20)
-    ma = mass_factor * hist.inertial_moment + load_sign * hist.moment  # Eq. (21)
+    # Eqs. (20)-(21), F_a = F_i - Y; the "load_sign" reading flips the sign of Y (and M)
+    fa = actuator_load(mass_factor * hist.inertial_force, -load_sign * hist.force_y)
+    ma = actuator_load(mass_factor * hist.inertial_moment, -load_sign * hist.moment)
     lat = design_joint(hist.time, hist.heave, fa, dof="lateral", tuning_cost=tuning_cost,
                        period=hist.period)
     rot = design_joint(hist.time, hist.pitch, ma, dof="rotational", tuning_cost=tuning_cost,

@@ -1,0 +1,355 @@
+"""The Python API: build a case from keywords or a dict, run it, read a typed result.
+
+    import caudal
+    result = caudal.run(st_te=0.25, cycles=3)   # a case from keywords, simulated
+    result.C_T, result.C_T.unit                 # a metric and its unit ("1": a pure number)
+    result.timeseries["Y"].attrs["units"]       # "N/m"
+
+:func:`make_case` validates a case exactly as a case file is validated (``docs/case-file.md``);
+:func:`run` simulates it (:func:`caudal.simulation.simulate`) and wraps the outcome in a
+:class:`Result`: metrics as attributes that carry their unit (:class:`Value`), the time series
+as an :class:`xarray.Dataset`, the spring design of each joint, ``.write(folder)`` for a run
+folder and ``.plot(kind)`` for the figures of :mod:`caudal.plot`. Units and long names come from
+:mod:`caudal.quantities`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # pragma: no cover
+    import xarray as xr
+    from matplotlib.figure import Figure
+
+    from caudal.case import Case
+    from caudal.drive import JointDesign
+    from caudal.simulation import CaseResult
+
+__all__ = ["make_case", "run", "Result", "Value", "HarmonicMetrics", "SteadyMetrics",
+           "PLOT_KINDS"]
+
+PLOT_KINDS = ("forces", "actuator_power", "wake")
+"""Figures :meth:`Result.plot` draws."""
+
+
+# --------------------------------------------------------------------------------------------
+# building a case
+# --------------------------------------------------------------------------------------------
+
+
+def _section_of(name: str) -> str:
+    """The case section of a key name (key names are unique across sections)."""
+    from caudal.case import SCHEMA
+    from caudal.errors import CaseError
+
+    sections = [s for s, keys in SCHEMA.items() if name in keys]
+    if not sections:
+        known = ", ".join(sorted(k for keys in SCHEMA.values() for k in keys))
+        raise CaseError(name, f"unknown case key; known keys: {known}")
+    return sections[0]
+
+
+def make_case(data: Mapping[str, Any] | str | Path | Case | None = None, /,
+              **keywords: Any) -> Case:
+    """Build and validate a case from a dict, a case file or keywords.
+
+    Parameters
+    ----------
+    data : mapping, str, Path, Case or None
+        Nested sections as in a case file (``{"motion": {"st_te": 0.25}}``), the path of a
+        TOML case file, an existing case, or None for the embedded default case.
+    **keywords
+        Case keys by name (``st_te=0.25``, ``cycles=3``; each name belongs to one section), by
+        dotted name (``**{"motion.st_te": 0.25}``), or whole sections (``motion={...}``).
+        A key of an exclusive group replaces the other keys of its group, as ``--set`` does
+        (``frequency=1.0`` replaces a ``st_te`` given in ``data``).
+
+    Returns
+    -------
+    caudal.case.Case
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        For an unknown section or key or an invalid value (the message names the key).
+    """
+    from caudal.case import SCHEMA, Case, apply_values, case_from_dict, read_case_file
+
+    if isinstance(data, Case):
+        base: dict[str, Any] = data.to_dict()
+    elif isinstance(data, str | Path):
+        base = read_case_file(data)
+    else:
+        base = {k: dict(v) if isinstance(v, Mapping) else v for k, v in (data or {}).items()}
+    values: dict[str, Any] = {}
+    for name, value in keywords.items():
+        if name in SCHEMA and isinstance(value, Mapping):
+            values.update({f"{name}.{k}": v for k, v in value.items()})
+        elif "." in name:
+            values[name] = value
+        else:
+            values[f"{_section_of(name)}.{name}"] = value
+    return case_from_dict(apply_values(base, values))
+
+
+def run(case: Mapping[str, Any] | str | Path | Case | None = None, /, *,
+        progress: Callable[[float], None] | None = None, **keywords: Any) -> Result:
+    """Simulate one case: flow, metrics and the spring design of both joints.
+
+    Parameters
+    ----------
+    case : mapping, str, Path, Case or None
+        As for :func:`make_case` (None: the embedded default case).
+    progress : callable, optional
+        Receives the completed fraction of the flow simulation.
+    **keywords
+        Case keys, as for :func:`make_case`.
+
+    Returns
+    -------
+    Result
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        For an invalid case.
+    caudal.errors.DivergenceError
+        If the flow diverges or a run check fails.
+    """
+    from caudal.simulation import simulate
+
+    resolved = make_case(case, **keywords)
+    return Result(simulate(resolved, progress=progress))
+
+
+# --------------------------------------------------------------------------------------------
+# typed values and metrics
+# --------------------------------------------------------------------------------------------
+
+
+class Value(float):
+    """A float that knows its name and unit (from :mod:`caudal.quantities`).
+
+    Arithmetic gives plain floats; ``value.unit`` is a UDUNITS string (``"1"`` for a pure
+    number), ``value.long_name`` the quantity's description.
+    """
+
+    __slots__ = ("name", "unit")
+    name: str
+    unit: str
+
+    def __new__(cls, value: float, name: str, unit: str) -> Value:
+        obj = super().__new__(cls, value)
+        obj.name = name
+        obj.unit = unit
+        return obj
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (Value, (float(self), self.name, self.unit))
+
+    @property
+    def long_name(self) -> str:
+        """Description of the quantity, with the paper's equation."""
+        from caudal.quantities import long_name
+
+        return long_name(self.name)
+
+    def __repr__(self) -> str:
+        unit = "" if self.unit in ("", "1") else f" {self.unit}"
+        return f"{self.name} = {float(self)!r}{unit}"
+
+
+def _value(name: str, number: Any) -> Value:
+    from caudal.quantities import unit
+
+    return Value(float("nan") if number is None else float(number), name, unit(name))
+
+
+def _typed(cls: Any, metrics: Mapping[str, Any]) -> Any:
+    return cls(**{f.name: _value(f.name, metrics[f.name]) for f in dataclasses.fields(cls)})
+
+
+@dataclass(frozen=True)
+class HarmonicMetrics:
+    """Performance of a harmonic motion over the averaged final cycles (Eqs. 3-9).
+
+    Attributes
+    ----------
+    C_T, C_P, efficiency : Value
+        Thrust and power coefficients and their ratio [-] (Eqs. 5-7; efficiency NaN unless
+        C_T > 0 and C_P > 0).
+    St, St_TE : Value
+        Strouhal numbers on the sway amplitude and on the trailing-edge excursion [-]
+        (Eqs. 8-9).
+    thrust : Value
+        Mean thrust [N/m] (Eq. 3).
+    power : Value
+        Mean power delivered to the fluid [W/m] (Eq. 4).
+    alpha_max_deg : Value
+        Largest angle of attack [deg].
+    te_excursion : Value
+        Peak-to-peak trailing-edge excursion A_TE [m].
+    Y_mean, M_mean : Value
+        Mean lateral force [N/m] and moment [N m/m].
+    Y1_amplitude, Y1_phase_deg, M1_amplitude, M1_phase_deg : Value
+        First harmonics of the lateral force [N/m] and moment [N m/m], phases against the sway
+        [deg].
+    """
+
+    C_T: Value
+    C_P: Value
+    efficiency: Value
+    St: Value
+    St_TE: Value
+    thrust: Value
+    power: Value
+    alpha_max_deg: Value
+    te_excursion: Value
+    Y_mean: Value
+    M_mean: Value
+    Y1_amplitude: Value
+    Y1_phase_deg: Value
+    M1_amplitude: Value
+    M1_phase_deg: Value
+
+
+@dataclass(frozen=True)
+class SteadyMetrics:
+    """Final coefficients of an impulsively started foil.
+
+    Attributes
+    ----------
+    C_L, C_D, C_M : Value
+        Lift, drag and moment coefficients [-].
+    chords_travelled : Value
+        Distance travelled [chords].
+    """
+
+    C_L: Value
+    C_D: Value
+    C_M: Value
+    chords_travelled: Value
+
+
+# --------------------------------------------------------------------------------------------
+# the result
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """One simulated case, typed.
+
+    Attributes
+    ----------
+    simulation : caudal.simulation.CaseResult
+        The underlying result (flow histories, the JSON summary).
+    metrics : HarmonicMetrics or SteadyMetrics
+        Scalar results with units; each is also an attribute of the result (``result.C_T``).
+
+    Notes
+    -----
+    ``result.<name>`` gives any metric of the summary as a :class:`Value` (``result.St_TE``,
+    ``result.thrust``); an unknown name raises AttributeError.
+    """
+
+    simulation: CaseResult
+
+    @cached_property
+    def metrics(self) -> HarmonicMetrics | SteadyMetrics:
+        """The metrics, typed (harmonic motion or impulsive start)."""
+        raw = self.simulation.metrics
+        return _typed(HarmonicMetrics if "C_T" in raw else SteadyMetrics, raw)
+
+    def __getattr__(self, name: str) -> Value:
+        if name.startswith("_") or name == "simulation":
+            raise AttributeError(name)
+        raw = self.simulation.metrics
+        if name in raw:
+            return _value(name, raw[name])
+        raise AttributeError(f"{type(self).__name__} has no attribute or metric {name!r}; "
+                             f"metrics: {', '.join(raw)}")
+
+    @property
+    def case(self) -> Case:
+        """The resolved case."""
+        return self.simulation.case
+
+    @property
+    def lateral(self) -> JointDesign | None:
+        """Spring design of the sway joint (None for an impulsive start or a joint at rest)."""
+        return self.simulation.lateral
+
+    @property
+    def rotational(self) -> JointDesign | None:
+        """Spring design of the yaw joint (None for an impulsive start or a joint at rest)."""
+        return self.simulation.rotational
+
+    @property
+    def notes(self) -> tuple[str, ...]:
+        """What a reader must know to read the result (e.g. why the efficiency is NaN)."""
+        return tuple(getattr(self.simulation, "notes", ()))
+
+    @cached_property
+    def timeseries(self) -> xr.Dataset:
+        """Motion, loads, actuator loads and powers over time, with CF units and long names."""
+        from caudal.io import columns_dataset, timeseries_columns
+
+        return columns_dataset(timeseries_columns(self.simulation))
+
+    @cached_property
+    def cycle(self) -> xr.Dataset | None:
+        """One phase-averaged cycle of each joint: load, compliance and power per scheme."""
+        from caudal.io import columns_dataset
+
+        columns = self.simulation.cycle_signals()
+        return columns_dataset(columns) if columns else None
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON summary (the keys of ``summary.json``, without its ``units`` table)."""
+        return self.simulation.summary()
+
+    def write(self, folder: str | Path, *, plots: bool = True, animation: bool = False) -> Path:
+        """Write a run folder (as ``caudal run --out folder``) and return its path.
+
+        Parameters
+        ----------
+        folder : str or Path
+            Must not exist, be empty or hold an earlier run folder (which is replaced).
+        plots, animation : bool
+            Whether to draw the PNG figures and the wake GIF.
+        """
+        from caudal.io import write_run
+
+        return write_run(self.simulation, folder, plots=plots, animation=animation)
+
+    def plot(self, kind: str = "forces") -> Figure:
+        """A figure of :mod:`caudal.plot`: ``"forces"``, ``"actuator_power"`` or ``"wake"``.
+
+        Raises
+        ------
+        ValueError
+            For another kind, or a figure this result has no data for.
+        """
+        from caudal import plot
+
+        sim = self.simulation
+        if kind == "forces":
+            return plot.plot_forces(sim.flow, case=sim.case)
+        if kind == "actuator_power" and sim.lateral is not None and sim.rotational is not None:
+            return plot.plot_actuator_power(sim)
+        if kind == "wake" and sim.flow.snapshots:
+            return plot.plot_wake(sim.flow.snapshots[-1], sim.case.foil.chord, case=sim.case)
+        if kind in PLOT_KINDS:
+            raise ValueError(f"this result has no data for the {kind!r} figure")
+        raise ValueError(f"kind must be one of {PLOT_KINDS}, got {kind!r}")
+
+    def __repr__(self) -> str:
+        names = [f.name for f in dataclasses.fields(self.metrics)][:5]
+        shown = ", ".join(f"{n} = {float(getattr(self.metrics, n)):.4g}" for n in names)
+        return f"<caudal Result: {shown}>"

@@ -1,0 +1,287 @@
+"""Parallel and series-parallel schemes of one joint, their battery energy, and the best drive.
+
+:func:`caudal.drive.design_joint` designs the series schemes (rigid, constant, variable,
+optimal) and calls :func:`parallel_schemes` for the rest, and :func:`electrical_schemes` and
+:func:`best_drive` when a motor is given. Scheme names:
+
+========================== ============================================== ================
+name                       spring(s)                                      designed by
+========================== ============================================== ================
+rigid                      none                                           -
+constant                   constant series compliance C                   exact
+variable                   series compliance by the paper's law           Eqs. 37-40
+optimal                    series compliance schedule                     linear programme
+parallel                   constant parallel stiffness k                  exact
+parallel_variable          parallel stiffness schedule                    linear programme
+series_parallel            constant k and constant C                      search
+series_parallel_variable   best of constant k + series schedule, and the  linear programmes
+                           three schemes above it
+========================== ============================================== ================
+
+Mechanical designs minimise the charged cost (positive actuator work, plus positive tuning work
+under ``tuning_cost = "stored_energy"``); see docs/energy.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from caudal.drive.energy import SchemeEnergy, scheme_energy
+from caudal.drive.motor import Motor
+from caudal.drive.optimal import optimal_schedule
+from caudal.drive.parallel import (
+    SeriesParallel,
+    best_constant_stiffness,
+    best_series_parallel,
+    least_squares_stiffness,
+    optimal_stiffness_schedule,
+)
+from caudal.drive.search import CycleGrid, ElectricalDesign, optimise_constant, price_schedule
+
+FloatArray = NDArray[np.float64]
+SERIES_SCHEMES = ("rigid", "constant", "variable", "optimal")
+PARALLEL_SCHEMES = ("parallel", "parallel_variable", "series_parallel", "series_parallel_variable")
+SCHEMES = SERIES_SCHEMES + PARALLEL_SCHEMES
+SIMPLER_FIRST = ("rigid", "constant", "parallel", "series_parallel", "variable", "optimal",
+                 "parallel_variable", "series_parallel_variable")
+"""Order in which ties are broken when picking the best drive: the simpler mechanism wins."""
+
+
+@dataclass(frozen=True, eq=False)
+class ParallelDesign:
+    """Parallel springs of one joint.
+
+    Attributes
+    ----------
+    stiffness_opt : float
+        Constant stiffness with the least positive work, unbounded [N/m per m or N m/rad per m];
+        negative means a negative-stiffness mechanism would be needed.
+    stiffness_rms : float
+        Constant stiffness with the least mean squared actuator load, unbounded.
+    stiffness_constant : float
+        Best constant stiffness within ``[stiffness_min, stiffness_max]``, used by ``parallel``.
+    stiffness_min, stiffness_max : float
+        Bounds (default 0 and inf: ordinary springs only).
+    feasible : bool
+        ``stiffness_min <= stiffness_opt <= stiffness_max``.
+    series_parallel : SeriesParallel
+        Constant (k, C) of ``series_parallel``.
+    parallel, parallel_variable, series_parallel_energy, series_parallel_variable : SchemeEnergy
+        The four schemes' energies and signals.
+    """
+
+    stiffness_opt: float
+    stiffness_rms: float
+    stiffness_constant: float
+    stiffness_min: float
+    stiffness_max: float
+    feasible: bool
+    series_parallel: SeriesParallel
+    parallel: SchemeEnergy
+    parallel_variable: SchemeEnergy
+    series_parallel_energy: SchemeEnergy
+    series_parallel_variable: SchemeEnergy
+
+    def scheme(self, name: str) -> SchemeEnergy:
+        """Energy of the parallel scheme called ``name``."""
+        table = {"parallel": self.parallel, "parallel_variable": self.parallel_variable,
+                 "series_parallel": self.series_parallel_energy,
+                 "series_parallel_variable": self.series_parallel_variable}
+        return table[name]
+
+
+def parallel_schemes(
+    time: FloatArray,
+    displacement: FloatArray,
+    load: FloatArray,
+    *,
+    stiffness_bounds: tuple[float, float],
+    compliance_bounds: tuple[float, float],
+    tuning_cost: str,
+    series_optimal: SchemeEnergy,
+) -> ParallelDesign:
+    """Design the parallel and series-parallel schemes on a closed cycle grid.
+
+    Parameters
+    ----------
+    time, displacement, load : ndarray, shape (n+1,)
+        Closed cycle grid [s], joint displacement [m or rad], rigid-drive load [N/m or N m/m].
+    stiffness_bounds, compliance_bounds : tuple of float
+        Bounds on k [N/m per m or N m/rad per m] and C [m/(N/m) or rad/(N m/m)].
+    tuning_cost : {"free", "stored_energy"}
+    series_optimal : SchemeEnergy
+        The series linear-programme optimum (a special case of ``series_parallel_variable``).
+
+    Returns
+    -------
+    ParallelDesign
+    """
+    t, x, f = time, displacement, load
+    k_lo, k_hi = stiffness_bounds
+    k_opt = best_constant_stiffness(x, f, lower=-np.inf, upper=np.inf)
+    k_best = best_constant_stiffness(x, f, lower=k_lo, upper=k_hi)
+    lp_k = optimal_stiffness_schedule(x, f, stiffness_min=k_lo, stiffness_max=k_hi,
+                                      tuning_cost=tuning_cost)
+    both = best_series_parallel(x, f, stiffness_bounds=stiffness_bounds,
+                                compliance_bounds=compliance_bounds, candidates=(0.0, k_best))
+
+    def energy(d: FloatArray | float, k: FloatArray | float) -> SchemeEnergy:
+        d_arr = np.broadcast_to(np.asarray(d, float), x.shape)
+        return scheme_energy(t, x, f, d_arr, tuning_cost=tuning_cost,
+                             stiffness=np.broadcast_to(np.asarray(k, float), x.shape))
+
+    g_both = f + both.stiffness * x
+    sp = energy(both.compliance * g_both, both.stiffness)
+    pv = energy(0.0, lp_k.stiffness)
+    family = [sp, pv, series_optimal]
+    if both.stiffness != 0.0:  # with k = 0 this schedule is series_optimal itself
+        lp_d = optimal_schedule(x, g_both, compliance_min=compliance_bounds[0],
+                                compliance_max=compliance_bounds[1], tuning_cost=tuning_cost)
+        family.append(energy(lp_d.deflection, both.stiffness))
+    spv = min(family, key=lambda e: e.cost)
+    return ParallelDesign(
+        stiffness_opt=k_opt,
+        stiffness_rms=least_squares_stiffness(t, x, f),
+        stiffness_constant=k_best,
+        stiffness_min=k_lo,
+        stiffness_max=k_hi,
+        feasible=bool(k_lo <= k_opt <= k_hi),
+        series_parallel=both,
+        parallel=energy(0.0, k_best),
+        parallel_variable=pv,
+        series_parallel_energy=sp,
+        series_parallel_variable=spv,
+    )
+
+
+def _spans(grid: CycleGrid, stiffness_bounds: tuple[float, float],
+           compliance_bounds: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+    """Finite search ranges of k and C, three times the load's own stiffness scale."""
+    x_max = max(float(np.max(np.abs(grid.displacement))), 1e-300)
+    f_max = max(float(np.max(np.abs(grid.load))), 1e-300)
+    k_scale, c_scale = 3.0 * f_max / x_max, 3.0 * x_max / f_max
+    k_span = (max(stiffness_bounds[0], -k_scale), min(stiffness_bounds[1], k_scale))
+    c_span = (compliance_bounds[0], min(compliance_bounds[1], max(c_scale,
+                                                                  compliance_bounds[0])))
+    return k_span, c_span
+
+
+def electrical_schemes(
+    grid: CycleGrid,
+    motor: Motor,
+    energies: dict[str, SchemeEnergy],
+    *,
+    stiffness_bounds: tuple[float, float],
+    compliance_bounds: tuple[float, float],
+    charge_tuning: bool,
+) -> dict[str, ElectricalDesign]:
+    """Battery energy of every scheme (see :mod:`caudal.drive.search`), savings against rigid.
+
+    Parameters
+    ----------
+    grid : CycleGrid
+    motor : Motor
+    energies : dict of SchemeEnergy
+        Mechanical designs by scheme name (:data:`SCHEMES`).
+    stiffness_bounds, compliance_bounds : tuple of float
+        Bounds on k and C for the re-optimised constant schemes.
+    charge_tuning : bool
+        Charge tuning mechanisms' positive work to the battery.
+
+    Returns
+    -------
+    dict of ElectricalDesign
+        Keyed like ``energies``.
+    """
+    k_span, c_span = _spans(grid, stiffness_bounds, compliance_bounds)
+    rigid = price_schedule(grid, motor, np.zeros_like(grid.load), np.zeros_like(grid.load), 0.0,
+                           "none")
+    ratio = rigid.energy.gear_ratio
+    out = {"rigid": rigid}
+    out["constant"] = optimise_constant(grid, motor, (None, c_span), start_ratio=ratio)
+    out["parallel"] = optimise_constant(grid, motor, (k_span, None), start_ratio=ratio)
+    starts = [out["constant"], out["parallel"]]
+    start = min(starts, key=lambda d: d.energy.energy)
+    out["series_parallel"] = optimise_constant(
+        grid, motor, (k_span, c_span), start=(start.stiffness or 0.0, start.compliance or 0.0),
+        start_ratio=start.energy.gear_ratio)
+    efficiency = _drive_efficiency(energies["rigid"], rigid, motor)
+    fallback = {"variable": (), "optimal": ("constant",), "parallel_variable": ("parallel",),
+                "series_parallel_variable": ("series_parallel", "parallel_variable", "optimal")}
+    for name, specials in fallback.items():
+        e = energies[name]
+        tuning = float(np.sum(np.maximum(e.tuning_power * np.diff(grid.time), 0.0)))
+        label = "law" if name == "variable" else "optimal"
+        priced = price_schedule(grid, motor, e.deflection, e.stiffness,
+                                tuning / efficiency if charge_tuning else 0.0, label)
+        out[name] = min([priced, *(out[s] for s in specials)], key=lambda d: d.energy.energy)
+    reference = rigid.energy.energy
+    return {name: dataclasses.replace(d, energy=dataclasses.replace(
+        d.energy, saved_fraction=1.0 - d.energy.energy / reference if reference > 0 else np.nan))
+        for name, d in out.items()}
+
+
+def _drive_efficiency(rigid: SchemeEnergy, priced: ElectricalDesign, motor: Motor) -> float:
+    """Positive mechanical work per battery energy of the rigid drive, in (0, 1].
+
+    A spring-tuning mechanism is charged its positive work divided by this: it is taken to be
+    driven no better than the joint's own motor (charging it at unit efficiency would let a
+    schedule save battery energy by moving work from the lossy motor to a lossless tuner).
+    """
+    battery = priced.energy.energy
+    if battery <= 0.0 or rigid.positive_work <= 0.0:
+        return 1.0
+    return float(min(1.0, motor.span * rigid.positive_work / battery))
+
+
+@dataclass(frozen=True)
+class BestDrive:
+    """The best scheme of a joint.
+
+    Attributes
+    ----------
+    scheme : str
+        Scheme name (:data:`SCHEMES`).
+    basis : {"battery", "mechanical"}
+        Battery energy when a motor is given, otherwise the charged mechanical cost.
+    energy : float or None
+        Battery energy per cycle [J] (None without a motor).
+    cost : float
+        Charged mechanical cost of the scheme per cycle [J/m].
+    saved_fraction : float
+        Against the rigid drive on the same basis [-].
+    gear_ratio : float or None
+        [-] or [rad/m]; None without a motor.
+    """
+
+    scheme: str
+    basis: str
+    energy: float | None
+    cost: float
+    saved_fraction: float
+    gear_ratio: float | None
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-able dict of the attributes, and ``scheme_index`` (position in
+        :data:`SCHEMES`, for tables that hold numbers only, such as a sweep's)."""
+        return {**dataclasses.asdict(self), "scheme_index": SCHEMES.index(self.scheme)}
+
+
+def best_drive(energies: dict[str, SchemeEnergy],
+               electrical: dict[str, ElectricalDesign] | None) -> BestDrive:
+    """Cheapest scheme; ties (within 1e-9 relative) go to the simpler mechanism."""
+    if electrical is not None:
+        costs = {n: electrical[n].energy.energy for n in SIMPLER_FIRST}
+    else:
+        costs = {n: energies[n].cost for n in SIMPLER_FIRST}
+    least = min(costs.values())
+    name = next((n for n in SIMPLER_FIRST if costs[n] <= least + 1e-9 * abs(least)), "rigid")
+    cost = energies[name].cost
+    if electrical is not None:
+        e = electrical[name].energy
+        return BestDrive(name, "battery", e.energy, cost, e.saved_fraction, e.gear_ratio)
+    return BestDrive(name, "mechanical", None, cost, energies[name].saved_fraction, None)

@@ -1,0 +1,495 @@
+"""Anderson et al. (1998)'s measurements and model curves beside caudal's results.
+
+The data (``caudal/data/anderson1998/``, its README gives the provenance) are digitised from the
+figures of C_T, C_P and efficiency against the Strouhal number of Anderson, Streitlien, Barrett
+and Triantafyllou (1998), J. Fluid Mech. 360, 41-72: a NACA 0012 foil, chord 0.1 m, pivot at one
+third of the chord, Re = 40,000, for two kinematics: (h* = 0.75, alpha_max = 15 deg) and (h* =
+0.25, alpha_max = 5 deg), yaw leading sway by 90 deg.  Three series per figure: ``experiment``,
+``model`` (their nonlinear inviscid vortex method, the method caudal implements) and ``linear``
+(Garrick's theory).
+
+How the data are read (:func:`linear_theory_mismatch` reproduces the evidence; the numbers are
+in ``docs/validation.md``).  The ``linear`` series is Garrick's theory, which
+:func:`caudal.linear.garrick` computes exactly for any reading of the labels, so it tells the
+readings apart:
+
+* **The Strouhal number** of the abscissa is St_TE = f A_TE / U, on the trailing-edge excursion
+  (the founding paper's Eq. 9), and **the angle** is the nominal angle of attack of Eq. (41),
+  ``alpha = atan(w h0 / U) - theta0``: with that reading Garrick's theory reproduces the linear
+  series of the paper's case (h* = 0.75, 15 deg) to 2 % RMS; reading the abscissa as St = f 2 h0/U
+  (Eq. 8) it is 30 % off at St = 0.5.
+* **The second condition is h* = 0.75, alpha = 5 deg**, not the h* = 0.25 of its label: its
+  linear series is Garrick's theory for h* = 0.75, alpha 5 deg to 3 % RMS, and 25 % to 7 times
+  off for h* = 0.25 with either Strouhal number.  Anderson et al. (1998) tested h* = 0.75 at
+  several angles; the label in the digitised source (carried over unchanged into the data file)
+  is wrong.  :data:`KINEMATICS` holds the conditions as established; :data:`LABELS` maps each to
+  its label in the file.  This is why Anderson's model curve "disagreed" with caudal's inviscid
+  result for that condition (caudal's C_P 2.2 times theirs at St_TE = 0.45 when run at
+  h* = 0.25): run at h* = 0.75, caudal is within 15 % of it.
+
+Functions here read no configuration and run nothing unless asked to: :func:`anderson_case`
+builds the caudal case of one condition, :func:`run_comparison` runs a list of them,
+:func:`comparison_table` and :func:`rms_relative` compare results given to them.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from importlib import resources
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from caudal.flow.kinematics import resolve_harmonic, theta0_from_alpha0
+from caudal.linear import garrick
+
+DATA_FILE = "data/anderson1998/anderson1998_digitised.csv"
+"""Package data of ``caudal`` (README beside it: provenance)."""
+QUANTITIES = ("C_T", "C_P", "efficiency")
+SERIES = ("experiment", "model", "linear")
+CHORD = 0.1
+"""Anderson et al.'s chord [m]."""
+PIVOT = 1.0 / 3.0
+"""Their pivot, b* = 1/3."""
+SPEED = 0.4
+"""Forward speed [m/s]: with the chord and nu = 1e-6 m^2/s, Re = U c / nu = 40,000, theirs."""
+DENSITY = 1000.0
+"""Water [kg/m^3]."""
+ST_TE_RANGE = (0.15, 0.45)
+"""St_TE range of the RMS comparisons (the issue's)."""
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """One of Anderson et al.'s test conditions: ``h_star`` = h0/c [-], ``alpha_max_deg`` [deg],
+    ``phase_deg`` [deg] by which yaw leads sway."""
+
+    h_star: float
+    alpha_max_deg: float
+    phase_deg: float
+
+    @property
+    def label(self) -> str:
+        return (f"h* = {self.h_star:g}, alpha_max = {self.alpha_max_deg:g} deg, "
+                f"phase {self.phase_deg:g} deg")
+
+
+KINEMATICS = (Kinematics(0.75, 15.0, 90.0), Kinematics(0.75, 5.0, 90.0))
+"""The two conditions in the data, as established (module docstring): the founding paper's case
+and the lightly loaded foil."""
+LABELS = {KINEMATICS[0]: Kinematics(0.75, 15.0, 90.0), KINEMATICS[1]: Kinematics(0.25, 5.0, 90.0)}
+"""Each condition's label in the data file."""
+
+
+@dataclass(frozen=True)
+class Series:
+    """One digitised curve: the abscissa ``st`` as plotted (St_TE, Eq. 9: module docstring) and
+    the values, sorted by it; ``kinematics`` is the label in the file."""
+
+    kinematics: Kinematics
+    quantity: str
+    series: str
+    st: NDArray[np.float64]
+    value: NDArray[np.float64]
+
+    def at(self, st: ArrayLikeFloat) -> NDArray[np.float64]:
+        """Linear interpolation between the digitised points; NaN outside their range."""
+        x = np.asarray(st, dtype=float)
+        out = np.interp(x, self.st, self.value)
+        return np.where((x >= self.st[0]) & (x <= self.st[-1]), out, np.nan)
+
+
+ArrayLikeFloat = float | Sequence[float] | NDArray[np.float64]
+
+
+def load_anderson() -> tuple[Series, ...]:
+    """Every digitised series of the packaged data file."""
+    text = resources.files("caudal").joinpath(DATA_FILE).read_text(encoding="utf-8")
+    rows = list(csv.DictReader(text.splitlines()))
+    groups: dict[tuple[float, float, float, str, str], list[tuple[float, float]]] = {}
+    for r in rows:
+        key = (float(r["h_star"]), float(r["alpha_max_deg"]), float(r["phase_deg"]),
+               r["quantity"], r["series"])
+        groups.setdefault(key, []).append((float(r["St"]), float(r["value"])))
+    out = []
+    for (h, a, p, q, s), points in sorted(groups.items()):
+        pts = np.array(sorted(points))
+        out.append(Series(Kinematics(h, a, p), q, s, pts[:, 0], pts[:, 1]))
+    return tuple(out)
+
+
+def series_of(data: Sequence[Series], kinematics: Kinematics, quantity: str,
+              series: str) -> Series:
+    """The digitised curve of one kinematics, quantity and series."""
+    for s in data:
+        if s.kinematics == kinematics and s.quantity == quantity and s.series == series:
+            return s
+    raise KeyError(f"no {series} {quantity} for {kinematics.label}")
+
+
+# --------------------------------------------------------------------------------------------
+# kinematics of a condition
+# --------------------------------------------------------------------------------------------
+
+
+def motion_of(kinematics: Kinematics, st_te: float, chord: float = CHORD,
+              speed: float = SPEED) -> tuple[float, float]:
+    """Frequency [Hz] and yaw amplitude [rad] at trailing-edge Strouhal number ``st_te``, the
+    angle read as Eq. (41)'s nominal angle of attack."""
+    return resolve_harmonic(chord, PIVOT, speed, kinematics.h_star * chord,
+                            alpha0=math.radians(kinematics.alpha_max_deg), st_te=st_te,
+                            phase=math.radians(kinematics.phase_deg))
+
+
+def linear_theory_mismatch(data: Sequence[Series], labelled: Kinematics, actual: Kinematics,
+                           abscissa: str = "st_te") -> float:
+    """RMS of log(Garrick / digitised) over the ``linear`` C_T and C_P points of ``labelled``,
+    Garrick's theory being evaluated for the kinematics ``actual`` with the abscissa read as
+    ``"st_te"`` (Eq. 9) or ``"st"`` (Eq. 8).  A few per cent for the right reading."""
+    q = 0.5 * DENSITY * SPEED**2 * CHORD
+    h0 = actual.h_star * CHORD
+    errors = []
+    for quantity in ("C_T", "C_P"):
+        digitised = series_of(data, labelled, quantity, "linear")
+        for st, value in zip(digitised.st, digitised.value, strict=True):
+            if abscissa == "st_te":
+                f, theta0 = motion_of(actual, float(st))
+            elif abscissa == "st":
+                f = float(st) * SPEED / (2.0 * h0)  # Eq. (8)
+                theta0 = theta0_from_alpha0(h0, f, SPEED, math.radians(actual.alpha_max_deg))
+            else:
+                raise ValueError(f'abscissa must be "st_te" or "st", got {abscissa!r}')
+            lin = garrick(density=DENSITY, speed=SPEED, chord=CHORD, pivot=PIVOT, frequency=f,
+                          heave=h0,
+                          pitch=theta0 * np.exp(1j * math.radians(actual.phase_deg)))
+            coefficient = lin.thrust / q if quantity == "C_T" else lin.power / (q * SPEED)
+            errors.append(math.log(coefficient / value))
+    return float(np.sqrt(np.mean(np.square(errors))))
+
+
+def anderson_case(kinematics: Kinematics, st_te: float, profile: str = "joukowski",
+                  numerics: Mapping[str, Any] | None = None,
+                  extra: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
+    """Case dictionary (for :func:`caudal.case.case_from_dict`) of one condition.
+
+    Anderson et al.'s foil: chord 0.1 m, 12 % thick, pivot c/3, U = 0.4 m/s; ``profile`` is
+    caudal's default ``"joukowski"`` (the section Anderson's model maps) or ``"naca"`` (their
+    NACA 0012); ``numerics`` sets ``[numerics]`` keys, ``extra`` adds sections or keys (physics
+    options).
+    """
+    data: dict[str, Any] = {
+        "fluid": {"speed": SPEED, "density": DENSITY},
+        "foil": {"chord": CHORD, "thickness": 0.12, "pivot": PIVOT, "profile": profile},
+        "motion": {"h_star": kinematics.h_star, "alpha0_deg": kinematics.alpha_max_deg,
+                   "st_te": st_te, "phase_deg": kinematics.phase_deg},
+        "numerics": dict(numerics or {}),
+    }
+    for section, keys in (extra or {}).items():
+        data.setdefault(section, {}).update(keys)
+    return data
+
+
+def run_comparison(kinematics: Kinematics, st_te: Sequence[float],
+                   options: Mapping[str, Mapping[str, Mapping[str, Any]]],
+                   profile: str = "joukowski",
+                   numerics: Mapping[str, Any] | None = None) -> dict[str, list[dict[str, float]]]:
+    """Run caudal for each St_TE and each option set; label -> metrics per St_TE.
+
+    ``options`` maps a label (``"inviscid"``, ``"+drag"``) to the ``extra`` of
+    :func:`anderson_case` (``{}`` for the defaults).
+    """
+    from caudal.case import case_from_dict
+    from caudal.simulation import simulate
+
+    out: dict[str, list[dict[str, float]]] = {}
+    for label, extra in options.items():
+        out[label] = [simulate(case_from_dict(anderson_case(
+            kinematics, float(s), profile, numerics, extra))).metrics for s in st_te]
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# comparison
+# --------------------------------------------------------------------------------------------
+
+
+def rms_relative(values: ArrayLikeFloat, reference: ArrayLikeFloat) -> float:
+    """sqrt(mean(((values - reference) / reference)^2)) over the finite pairs [-]."""
+    v = np.asarray(values, dtype=float)
+    r = np.asarray(reference, dtype=float)
+    ok = np.isfinite(v) & np.isfinite(r) & (r != 0)
+    if not np.any(ok):
+        return float("nan")
+    return float(np.sqrt(np.mean(((v[ok] - r[ok]) / r[ok]) ** 2)))
+
+
+@dataclass(frozen=True)
+class ComparisonTable:
+    """Per-St_TE values of one quantity: caudal's columns beside Anderson's model and the
+    experiment (both interpolated linearly between digitised points; NaN outside them).
+
+    ``columns`` maps a label (e.g. ``"inviscid"``, ``"+drag"``) to values per row.
+    """
+
+    kinematics: Kinematics
+    quantity: str
+    st_te: NDArray[np.float64]
+    columns: dict[str, NDArray[np.float64]]
+    model: NDArray[np.float64]
+    experiment: NDArray[np.float64]
+
+    def _in_range(self, st_te_range: tuple[float, float]) -> NDArray[np.bool_]:
+        return (self.st_te >= st_te_range[0] - 1e-9) & (self.st_te <= st_te_range[1] + 1e-9)
+
+    def rms_against_experiment(self, label: str,
+                               st_te_range: tuple[float, float] = ST_TE_RANGE) -> float:
+        """RMS relative difference of column ``label`` from the experiment over the range."""
+        sel = self._in_range(st_te_range)
+        return rms_relative(self.columns[label][sel], self.experiment[sel])
+
+    def rms_against_model(self, label: str,
+                          st_te_range: tuple[float, float] = ST_TE_RANGE) -> float:
+        """RMS relative difference of column ``label`` from Anderson's model over the range."""
+        sel = self._in_range(st_te_range)
+        return rms_relative(self.columns[label][sel], self.model[sel])
+
+    def markdown(self, digits: int = 3) -> str:
+        """The table as Markdown: St_TE, caudal's columns, Anderson's model, experiment."""
+        labels = list(self.columns)
+        head = ["St_TE", *[f"caudal {lab}" for lab in labels], "Anderson model", "experiment"]
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for i, st in enumerate(self.st_te):
+            cells = [f"{st:.2f}", *[_cell(self.columns[lab][i], digits) for lab in labels],
+                     _cell(self.model[i], digits), _cell(self.experiment[i], digits)]
+            lines.append("| " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+
+def _cell(x: float, digits: int) -> str:
+    return "-" if not np.isfinite(x) else f"{x:.{digits}g}"
+
+
+def comparison_table(data: Sequence[Series], kinematics: Kinematics, quantity: str,
+                     st_te: Sequence[float],
+                     results: Mapping[str, Sequence[Mapping[str, float]]]) -> ComparisonTable:
+    """Build the table of ``quantity`` from caudal results, one row per St_TE.
+
+    Parameters
+    ----------
+    data : sequence of Series
+        :func:`load_anderson`.
+    kinematics : Kinematics
+        One of :data:`KINEMATICS` (the data are looked up under its label, :data:`LABELS`).
+    quantity : str
+        ``"C_T"``, ``"C_P"`` or ``"efficiency"``.
+    st_te : sequence of float
+        The rows' St_TE.
+    results : mapping
+        Label -> one metrics mapping per row (``CaseResult.metrics``, a summary dict, or the
+        output of :func:`run_comparison`).
+    """
+    if quantity not in QUANTITIES:
+        raise ValueError(f"quantity must be one of {QUANTITIES}, got {quantity!r}")
+    x = np.asarray(st_te, dtype=float)
+    columns = {}
+    for label, rows in results.items():
+        if len(rows) != x.size:
+            raise ValueError(f"{label}: {len(rows)} results for {x.size} St_TE values")
+        columns[label] = np.array([float(r[quantity]) for r in rows])
+    labelled = LABELS.get(kinematics, kinematics)
+    return ComparisonTable(kinematics, quantity, x, columns,
+                           series_of(data, labelled, quantity, "model").at(x),
+                           series_of(data, labelled, quantity, "experiment").at(x))
+
+
+# --------------------------------------------------------------------------------------------
+# the section of docs/validation.md
+# --------------------------------------------------------------------------------------------
+
+SECTION_ST_TE = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45)
+"""Rows of the comparison: St_TE over the RMS range."""
+SECTION_NUMERICS = {"cycles": 5, "steps_per_cycle": 128, "average_cycles": 2}
+"""Numerics of the comparison: half the default steps and one cycle fewer (the section states
+how little that changes)."""
+SECTION_OPTIONS: dict[str, tuple[str, dict[str, dict[str, Any]]]] = {
+    "inviscid": ("joukowski", {}),
+    "+drag": ("joukowski", {"physics": {"viscous_drag": True}}),
+    "inviscid, NACA 0012": ("naca", {}),
+}
+"""Label -> (profile, extra case keys) of caudal's columns.  One set of constants for all.  The
+default profile (Joukowski, as in the paper's study) is the main one: it is converged at the
+section's numerics; the NACA section is less so (see the section's numerics line)."""
+SECTION_BEGIN = "<!-- experiment:begin (generated by caudal.experiment.validation_section) -->"
+SECTION_END = "<!-- experiment:end -->"
+
+
+def section_results(kinematics: Kinematics, numerics: Mapping[str, Any] | None = None,
+                    st_te: Sequence[float] = SECTION_ST_TE) -> dict[str, list[dict[str, float]]]:
+    """caudal's metrics for every column of :data:`SECTION_OPTIONS` at each St_TE."""
+    out: dict[str, list[dict[str, float]]] = {}
+    for label, (profile, extra) in SECTION_OPTIONS.items():
+        out |= {label: run_comparison(kinematics, st_te, {label: extra}, profile,
+                                      numerics or SECTION_NUMERICS)[label]}
+    return out
+
+
+def _rms_table(tables: Mapping[str, ComparisonTable], against: str) -> list[str]:
+    labels = list(next(iter(tables.values())).columns)
+    lines = ["| caudal | " + " | ".join(QUANTITIES) + " |", "|---|---|---|---|"]
+    for label in labels:
+        cells = []
+        for q in QUANTITIES:
+            t = tables[q]
+            v = t.rms_against_experiment(label) if against == "experiment" \
+                else t.rms_against_model(label)
+            cells.append(f"{100 * v:.1f} %")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _metrics(kinematics: Kinematics, st_te: float, profile: str,
+             numerics: Mapping[str, Any]) -> dict[str, float]:
+    return run_comparison(kinematics, [st_te], {"x": {}}, profile, numerics)["x"][0]
+
+
+def _numerics_lines(numerics: Mapping[str, Any]) -> list[str]:
+    """How much the section's numerics, and the release point, move the numbers."""
+    fine = {"cycles": 6, "steps_per_cycle": 256, "average_cycles": 2}
+    lines = ["**Numerics.** Largest relative change of C_T, C_P, efficiency from the section's "
+             f"numerics to {fine} (St_TE = 0.3 and 0.45):", ""]
+    for profile in ("joukowski", "naca"):
+        change = 0.0
+        for kin in KINEMATICS:
+            for st in (0.3, 0.45):
+                a, b = _metrics(kin, st, profile, numerics), _metrics(kin, st, profile, fine)
+                change = max(change, *(abs(a[q] / b[q] - 1.0) for q in QUANTITIES))
+        lines.append(f"- {profile}: {100 * change:.1f} %")
+    light = KINEMATICS[1]
+    base = _metrics(light, 0.45, "joukowski", numerics)
+    moved = _metrics(light, 0.45, "joukowski", {**numerics, "release_fraction": 0.6})
+    lines += ["", "The release point of new vortices matters more: doubling "
+              "numerics.release_fraction (0.3 to 0.6) at h* = 0.75, 5 deg, St_TE = 0.45 moves "
+              f"C_T by {100 * (moved['C_T'] / base['C_T'] - 1):+.0f} % and C_P by "
+              f"{100 * (moved['C_P'] / base['C_P'] - 1):+.0f} % (docs/theory.md explains the "
+              "default 0.3).", ""]
+    return lines
+
+
+def validation_section(numerics: Mapping[str, Any] | None = None) -> str:
+    """The "against measurement" section of ``docs/validation.md`` (Markdown, with markers)."""
+    data = load_anderson()
+    lines = [SECTION_BEGIN, "", "## 7. Against measurement: Anderson et al. (1998)", "",
+             "Data: digitised C_T, C_P and efficiency of a NACA 0012 at Re = 40,000 "
+             "(`caudal/data/anderson1998/`, provenance in its README; `caudal/experiment.py`). "
+             "caudal runs Anderson's foil (chord 0.1 m, pivot c/3, U = 0.4 m/s) with "
+             f"{dict(numerics or SECTION_NUMERICS)}; one set of constants for every case, "
+             "nothing fitted to these points.", "",
+             "**Reading the data.** The `linear` series is Garrick's theory, which "
+             "`caudal.linear` computes exactly; RMS of log(Garrick / digitised) over its C_T "
+             "and C_P points for each reading of the labels:", "",
+             "| data labelled | read as | abscissa St_TE (Eq. 9) | abscissa St (Eq. 8) |",
+             "|---|---|---|---|"]
+    candidates = (KINEMATICS[0], KINEMATICS[1], LABELS[KINEMATICS[1]])
+    for kin in KINEMATICS:
+        for actual in candidates:
+            if actual.alpha_max_deg != kin.alpha_max_deg:
+                continue
+            cells = [f"{100 * linear_theory_mismatch(data, LABELS[kin], actual, a):.1f} %"
+                     for a in ("st_te", "st")]
+            lines.append(f"| h* = {LABELS[kin].h_star:g}, {kin.alpha_max_deg:g} deg | "
+                         f"h* = {actual.h_star:g} | " + " | ".join(cells) + " |")
+    lines += ["", "So the abscissa is St_TE with the nominal angle of Eq. (41), and the set "
+              "labelled h* = 0.25, 5 deg is h* = 0.75, 5 deg (the label is wrong: item 6 of "
+              "issue 11, below).", ""]
+    lines += _numerics_lines(numerics or SECTION_NUMERICS)
+    all_tables = []
+    for kin in KINEMATICS:
+        results = section_results(kin, numerics)
+        tables = {q: comparison_table(data, kin, q, SECTION_ST_TE, results) for q in QUANTITIES}
+        all_tables.append(tables)
+        lines += [f"### {kin.label}", "",
+                  f"RMS relative difference from the **experiment**, St_TE "
+                  f"{ST_TE_RANGE[0]:g} ... {ST_TE_RANGE[1]:g}:", ""]
+        lines += _rms_table(tables, "experiment")
+        lines += ["", "From **Anderson's model** (their inviscid vortex method):", ""]
+        lines += _rms_table(tables, "model")
+        for q in QUANTITIES:
+            lines += ["", f"{q}:", "", tables[q].markdown()]
+        lines.append("")
+    lines += _findings(all_tables)
+    lines += [SECTION_END]
+    return "\n".join(lines)
+
+
+def _peak(table: ComparisonTable, values: NDArray[np.float64]) -> str:
+    return f"{table.st_te[int(np.nanargmax(values))]:.2f}"
+
+
+def _findings(tables: Sequence[Mapping[str, ComparisonTable]]) -> list[str]:
+    """What the tables show, with their numbers."""
+    paper, light = tables
+    ct, eff = paper["C_T"], paper["efficiency"]
+    lct = light["C_T"]
+    drag_share = np.nanmean(1.0 - ct.columns["+drag"] / ct.columns["inviscid"])
+    light_ratio = np.nanmean(lct.experiment / lct.columns["+drag"])
+    light_inv = np.nanmean(lct.experiment / lct.columns["inviscid"])
+    return [
+        "### What the comparison shows", "",
+        "- **caudal is Anderson's model.** On the Joukowski profile (the section their method "
+        "maps) caudal's inviscid columns follow Anderson's model curve in both conditions "
+        "(RMS tables above); the NACA 0012 section of the same thickness gives somewhat less "
+        "thrust and power (docs/theory.md, section 8).",
+        "- **The h* = 0.25, 5 deg disagreement (issue 11, item 6) is the digitisation's "
+        "label**, not physics or a definition: that data set is h* = 0.75, 5 deg (linear "
+        "theory table above); read so, caudal and Anderson's model agree nearly as well as in "
+        "the paper's case (run at h* = 0.25, caudal's C_P is twice theirs).",
+        f"- **Paper's case.** The measured thrust exceeds even the inviscid theories above "
+        f"St_TE = 0.2; the profile drag removes a further {100 * drag_share:.0f} % of C_T on "
+        "average, so it cannot close that gap; what is missing is most likely the thrust of "
+        "leading-edge separation at this load (leading-edge shedding, issue 11 item 4, is not "
+        "implemented). The drag "
+        f"does move the efficiency peak from St_TE = {_peak(eff, eff.columns['inviscid'])} "
+        f"(inviscid) to {_peak(eff, eff.columns['+drag'])} (experiment: "
+        f"{_peak(eff, eff.experiment)}).",
+        f"- **Lightly loaded foil.** The measured C_T is on average {light_inv:.2f} of the "
+        f"inviscid and {light_ratio:.2f} of the +drag value, and the measured C_P is higher "
+        "than either: the losses of this foil are not a zero-lift profile drag. The target of "
+        "10 % is out of reach with one set of published constants; a model fitted to these "
+        "points would not transfer to other kinematics.", ""]
+
+
+def replace_section(text: str, section: str) -> str:
+    """``text`` with its experiment section (between the markers) replaced, or appended."""
+    if SECTION_BEGIN in text and SECTION_END in text:
+        head, rest = text.split(SECTION_BEGIN, 1)
+        tail = rest.split(SECTION_END, 1)[1]
+        return head + section + tail
+    return text.rstrip("\n") + "\n\n" + section + "\n"
+
+
+def page_section(text: str) -> str:
+    """The experiment section held by a page's text (markers included), or ''."""
+    if SECTION_BEGIN not in text or SECTION_END not in text:
+        return ""
+    return SECTION_BEGIN + text.split(SECTION_BEGIN, 1)[1].split(SECTION_END, 1)[0] + SECTION_END
+
+
+def update_page(path: str) -> None:  # pragma: no cover - used to refresh docs/validation.md
+    """Recompute only the experiment section of the page at ``path`` (the rest is kept)."""
+    import os
+
+    with open(path, encoding="utf-8") as fh:
+        text = fh.read()
+    with open(path + ".tmp", "w", encoding="utf-8") as fh:
+        fh.write(replace_section(text, validation_section()))
+    os.replace(path + ".tmp", path)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import sys
+
+    update_page(sys.argv[1] if len(sys.argv) > 1 else "docs/validation.md")

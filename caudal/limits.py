@@ -1,0 +1,161 @@
+"""Limits before work: what a case will cost, estimated before it starts, and refused beyond limits.
+
+The flow solver takes one step per time step and sheds one vortex per step; it keeps the motion
+and load histories of every step (about :data:`BYTES_PER_STEP` with the output tables), and
+each step costs a fixed part plus the wake sums, which grow with the square of the number of
+vortices up to the tree code's crossover and about linearly beyond.  With far-wake merging the
+wake holds about the vortices shed while the foil travels ``MERGE_FREE_CHORDS`` chords (merging
+starts 3 chords from the pivot), without it every vortex ever shed.
+
+The constants were measured on the default case (1536 steps, 104 vortices at the end with
+merging, 0.5 s; 1537 vortices without merging, 2.6 s; 3073 vortices, 12 s) on a 2-core machine;
+the estimate errs on the high side (vortices and time within a factor of about three, memory
+within about five), enough to refuse a case that would run for days or exhaust the memory
+(``steps_per_cycle = 1e9`` would need tens of TB).
+
+:func:`estimate_case` gives the estimate; :func:`check_limits` raises
+:class:`caudal.errors.CaseError` naming the key that makes the case too large (``caudal run``
+does this before computing unless given ``--force``; a sweep can call it for each point).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from caudal.case import SCHEMA, Case
+from caudal.errors import CaseError
+
+__all__ = ["CaseEstimate", "Limits", "LIMITS", "estimate_case", "check_limits"]
+
+BASE_BYTES = 200e6
+"""Memory of the process before the first step [B]: interpreter, numpy, numba, plotting."""
+BYTES_PER_STEP = 3000.0
+"""Memory per time step [B]: motion, load and impulse histories, poses, output tables."""
+BYTES_PER_VORTEX = 20000.0
+"""Memory per wake vortex [B]: wake arrays, tree code, the run checks' surface samples."""
+SECONDS_PER_STEP = 4e-4
+"""Fixed cost of one step [s] (body, shedding, impulse, merging, with the spring design)."""
+SECONDS_PER_PAIR = 2.2e-9
+"""Cost of one vortex-vortex interaction of the wake sums, per step [s]."""
+TREE_CROSSOVER = 2000
+"""Wake size beyond which the sums grow about linearly (the tree code)."""
+MERGE_FREE_CHORDS = 6.0
+"""With merging, the wake holds about the vortices shed over this many chords of travel."""
+
+
+@dataclass(frozen=True)
+class CaseEstimate:
+    """Cost of one case, estimated before running it.
+
+    Attributes
+    ----------
+    steps : int
+        Time steps.
+    vortices : int
+        Wake vortices at the end.
+    memory_bytes : float
+        Peak memory of the run [B].
+    seconds : float
+        Wall time on one core [s].
+    """
+
+    steps: int
+    vortices: int
+    memory_bytes: float
+    seconds: float
+
+    def describe(self) -> str:
+        """One line, e.g. ``"1536 steps, 288 vortices, 5 MB, 0.6 s"``."""
+        return (f"{self.steps:.4g} steps, {self.vortices:.4g} vortices, "
+                f"{_bytes(self.memory_bytes)}, {_duration(self.seconds)}")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Largest case ``caudal run`` starts without ``--force``."""
+
+    steps: int = 10_000_000
+    memory_bytes: float = 4e9
+    seconds: float = 6 * 3600.0
+
+
+LIMITS = Limits()
+"""The default limits."""
+
+
+def estimate_case(case: Case) -> CaseEstimate:
+    """Steps, vortices, memory and time of a case (see the module notes for the model).
+
+    Parameters
+    ----------
+    case : Case
+        A validated case.
+
+    Returns
+    -------
+    CaseEstimate
+    """
+    n = case.numerics
+    steps = int(n.steps)
+    vortices = steps + 1
+    if n.wake_merge:
+        shed_per_chord = case.foil.chord / (case.fluid.speed * n.time_step)
+        vortices = min(vortices, int(math.ceil(MERGE_FREE_CHORDS * shed_per_chord)) + 1)
+    typical = vortices / math.sqrt(3.0)  # RMS of a wake growing linearly from zero
+    per_step = SECONDS_PER_STEP + SECONDS_PER_PAIR * typical * min(typical, TREE_CROSSOVER)
+    memory = BASE_BYTES + BYTES_PER_STEP * steps + BYTES_PER_VORTEX * vortices
+    return CaseEstimate(steps, vortices, memory, steps * per_step)
+
+
+def check_limits(case: Case, limits: Limits | None = None) -> CaseEstimate:
+    """Refuse a case whose estimate exceeds ``limits`` (default :data:`LIMITS`); return the
+    estimate otherwise.
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        Naming the ``[numerics]`` key that makes the case large (the time step, or the
+        simulated duration), the estimate and the limit.
+    """
+    limits = limits or LIMITS
+    est = estimate_case(case)
+    over = []
+    if est.steps > limits.steps:
+        over.append(f"{est.steps:.3g} steps > {limits.steps:.3g}")
+    if est.memory_bytes > limits.memory_bytes:
+        over.append(f"memory {_bytes(est.memory_bytes)} > {_bytes(limits.memory_bytes)}")
+    if est.seconds > limits.seconds:
+        over.append(f"time {_duration(est.seconds)} > {_duration(limits.seconds)}")
+    if over:
+        raise CaseError(_blamed_key(case),
+                        f"the case is too large to start: estimated {est.describe()} "
+                        f"({'; '.join(over)}); lower it, or run with --force")
+    return est
+
+
+def _blamed_key(case: Case) -> str:
+    """The step key if the case changed it from its default, else the duration key."""
+    given = dict(case.numerics.specified)
+    step_keys = ("steps_per_cycle", "steps_per_chord", "time_step")
+    duration_keys = ("cycles", "chords", "duration")
+    step = next((k for k in step_keys if k in given), "time_step")
+    duration = next((k for k in duration_keys if k in given), "duration")
+    for key in (step, duration):
+        if given.get(key) != SCHEMA["numerics"][key].default:
+            return f"numerics.{key}"
+    return f"numerics.{step}"
+
+
+def _bytes(value: float) -> str:
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if value >= size:
+            return f"{value / size:.3g} {unit}"
+    return f"{value / 1e3:.3g} kB"
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.2g} s"

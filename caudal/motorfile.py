@@ -1,0 +1,180 @@
+"""Motor files and the ``[drive.sway]`` / ``[drive.yaw]`` tables of a case: TOML in, Motor out.
+
+A motor file (``caudal spring LOADS.csv --motor MOTOR.toml``) holds the keys of :data:`MOTOR_KEYS`
+at its top level; a case file holds the same keys in ``[drive.sway]`` and ``[drive.yaw]``. Every
+key, its unit, default and allowed range is declared once, in :data:`MOTOR_KEYS`; errors are
+:class:`caudal.errors.CaseError` naming the dotted key (exit status 2), raised before anything is
+computed. The physics of the drive is in :mod:`caudal.drive.motor`.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from caudal.case import Key, _coerce, _range, _show, _typename
+from caudal.drive.motor import Motor
+from caudal.errors import CaseError
+
+__all__ = ["MOTOR_KEYS", "JOINTS", "lookup_motor_key", "motor_from_dict", "motor_to_dict",
+           "load_motor_file", "drive_from_dict", "motor_keys_markdown", "write_motor_markdown"]
+
+JOINTS = {"sway": "lateral", "yaw": "rotational"}
+"""Drive table name -> joint (``dof``) of :func:`caudal.drive.design_joint`."""
+
+_REQUIRED = None
+MOTOR_KEYS: dict[str, Key] = {
+    "torque_constant": Key(float, _REQUIRED, _range(0, 1e3, lo_open=True), "N m/A",
+                           "Motor torque constant K_t (= back-EMF constant in V s/rad).",
+                           scaled=False),
+    "resistance": Key(float, _REQUIRED, _range(0, 1e6), "ohm",
+                      "Winding (terminal) resistance R.", scaled=False),
+    "span": Key(float, _REQUIRED, _range(0, 1e3, lo_open=True), "m",
+                "Fin span s: the joint carries s times caudal's per-metre load.", scaled=False),
+    "gear_ratio": Key(float, "optimal", _range(0, 1e9, lo_open=True), "- (yaw) or rad/m (sway)",
+                      'Motor angle per joint angle (per metre of sway), or "optimal": the '
+                      "ratio that minimises battery energy.", scaled=False),
+    "rotor_inertia": Key(float, 0.0, _range(0, 1e3), "kg m^2",
+                         "Rotor inertia J (reflected J n^2).", scaled=False),
+    "friction_torque": Key(float, 0.0, _range(0, 1e6), "N m",
+                           "Coulomb friction torque at the motor.", scaled=False),
+    "viscous_friction": Key(float, 0.0, _range(0, 1e6), "N m s/rad",
+                            "Viscous friction coefficient at the motor.", scaled=False),
+    "gear_efficiency": Key(float, 1.0, _range(0, 1, lo_open=True), "-",
+                           "Gearbox efficiency, applied in both directions of power flow."),
+    "regeneration": Key(float, 0.0, _range(0, 1), "-",
+                        "Fraction of negative electrical power the battery takes back (0: the "
+                        "paper's drive, which cannot regenerate)."),
+}
+"""key -> :class:`caudal.case.Key` of a motor table."""
+
+
+def _gear_ratio(dotted: str, value: Any) -> float | None:
+    if isinstance(value, str):
+        if value != "optimal":
+            raise CaseError(dotted, f'must be a number > 0 or "optimal" (got {_show(value)})')
+        return None
+    return float(_coerce(dotted, MOTOR_KEYS["gear_ratio"], value))
+
+
+def motor_from_dict(table: Any, prefix: str = "") -> Motor:
+    """Validate one motor table and build its :class:`~caudal.drive.motor.Motor`.
+
+    Parameters
+    ----------
+    table : mapping
+        Keys of :data:`MOTOR_KEYS`.
+    prefix : str, optional
+        Dotted prefix for error messages, e.g. ``"drive.sway."``.
+
+    Returns
+    -------
+    Motor
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        Naming the key: unknown, missing, of the wrong type or out of range.
+    """
+    where = prefix.rstrip(".") or "<motor>"
+    if not isinstance(table, Mapping):
+        raise CaseError(where, f"must be a table of motor keys (got {_typename(table)})")
+    for name in table:
+        if name not in MOTOR_KEYS:
+            allowed = ", ".join(MOTOR_KEYS)
+            raise CaseError(f"{prefix}{name}", f"unknown key; allowed: {allowed}")
+    values: dict[str, Any] = {}
+    for name, key in MOTOR_KEYS.items():
+        dotted = f"{prefix}{name}"
+        if name not in table:
+            if key.default is _REQUIRED:
+                raise CaseError(dotted, f"missing; give the {key.doc[0].lower()}{key.doc[1:]}")
+            values[name] = None if key.default == "optimal" else key.default
+        elif name == "gear_ratio":
+            values[name] = _gear_ratio(dotted, table[name])
+        else:
+            values[name] = _coerce(dotted, key, table[name])
+    return Motor(**values)
+
+
+def motor_to_dict(motor: Motor) -> dict[str, Any]:
+    """TOML-writable table of a motor (``gear_ratio = "optimal"`` when it is to be chosen)."""
+    out = {name: getattr(motor, name) for name in MOTOR_KEYS}
+    if out["gear_ratio"] is None:
+        out["gear_ratio"] = "optimal"
+    return out
+
+
+def lookup_motor_key(dotted: str) -> Key:
+    """The key of ``drive.<joint>.<name>`` (for ``--set`` overrides and sweep axes).
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        For an unknown joint or key, naming it.
+    """
+    _, joint, name = (dotted.split(".", 2) + ["", ""])[:3]
+    if joint not in JOINTS:
+        raise CaseError(f"drive.{joint}", "unknown joint; allowed: drive.sway, drive.yaw")
+    if name not in MOTOR_KEYS:
+        raise CaseError(dotted, f"unknown key; allowed: {', '.join(MOTOR_KEYS)}")
+    return MOTOR_KEYS[name]
+
+
+def drive_from_dict(section: Any) -> tuple[tuple[str, Motor], ...]:
+    """Validate a case's ``[drive]`` section: ``{"sway": {...}, "yaw": {...}}``, each optional."""
+    if not isinstance(section, Mapping):
+        raise CaseError("drive", f"must be a table of joints (got {_typename(section)})")
+    for name in section:
+        if name not in JOINTS:
+            raise CaseError(f"drive.{name}", "unknown joint; allowed: [drive.sway], [drive.yaw]")
+    return tuple((name, motor_from_dict(section[name], f"drive.{name}."))
+                 for name in JOINTS if name in section)
+
+
+def load_motor_file(path: str | Path) -> Motor:
+    """Read and validate a motor file (TOML with the keys of :data:`MOTOR_KEYS`).
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        ``<file>`` when the file cannot be read or parsed; otherwise naming the key.
+    """
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+    except OSError as exc:
+        raise CaseError("<file>", f"cannot read {path}: {exc.strerror or exc}") from exc
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise CaseError("<file>", f"{path} is not valid TOML: {exc}") from exc
+    return motor_from_dict(data)
+
+
+MOTOR_BEGIN = ("<!-- motor-keys:begin (generated by caudal.motorfile.motor_keys_markdown; "
+               "do not edit) -->")
+MOTOR_END = "<!-- motor-keys:end -->"
+
+
+def write_motor_markdown(path: str | Path) -> bool:
+    """Replace the generated motor-key table of a Markdown file; True if it changed."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    start, end = text.index(MOTOR_BEGIN) + len(MOTOR_BEGIN), text.index(MOTOR_END)
+    new = text[:start] + "\n\n" + motor_keys_markdown() + "\n\n" + text[end:]
+    if new != text:
+        path.write_text(new, encoding="utf-8")
+    return new != text
+
+
+def motor_keys_markdown() -> str:
+    """Markdown table of the motor keys (for docs/case-file.md and docs/energy.md)."""
+    rows = ["| key | default | allowed | unit | meaning |", "|---|---|---|---|---|"]
+    for name, key in MOTOR_KEYS.items():
+        default = "required" if key.default is _REQUIRED else (
+            f'"{key.default}"' if isinstance(key.default, str) else f"{key.default:g}")
+        allowed = key.check.text + (' or "optimal"' if name == "gear_ratio" else "")
+        rows.append(f"| `{name}` | {default} | {allowed} | {key.unit} | {key.doc} |")
+    return "\n".join(rows)

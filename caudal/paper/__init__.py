@@ -1,0 +1,37 @@
+"""The founding paper, redone: its study, its claims, the readings of its Section 3, the report.
+
+The paper: "Power reduction by controlling joint compliance for the propulsion of a biomimetic
+underwater vehicle" (IFAC 2008); its equation and figure numbers are the vocabulary of caudal.
+``caudal reproduce`` (:func:`reproduce`) runs its Section 4 study (Figs. 3-4) and tests its
+claims.
+
+Modules, each importing only those above it (no import loop):
+
+- :mod:`caudal.paper.readings`: alternative readings of Section 3 evaluated on one load history;
+- :mod:`caudal.paper.savings`: what does save energy: series against parallel springs,
+  mechanical and battery energy with the example motors, over the study's loads;
+- :mod:`caudal.paper.study`: the paper's case (:data:`PAPER_CASE`, defined once), the study's
+  cases, running them through :mod:`caudal.sweep` and the study table;
+- :mod:`caudal.paper.claims`: the paper's six claims with caudal's numbers and verdicts;
+- :mod:`caudal.paper.report`: figures, ``report.md`` and :func:`reproduce`.
+"""
+
+from caudal.paper.claims import CLAIM_TEXT, Claim, evaluate_claims
+from caudal.paper.readings import LoadHistory, evaluate_readings
+from caudal.paper.report import reproduce, write_outputs
+from caudal.paper.study import PAPER_CASE, Study, run_study, study_case, study_cases
+
+__all__ = [
+    "CLAIM_TEXT",
+    "PAPER_CASE",
+    "Claim",
+    "LoadHistory",
+    "Study",
+    "evaluate_claims",
+    "evaluate_readings",
+    "reproduce",
+    "run_study",
+    "study_case",
+    "study_cases",
+    "write_outputs",
+]

@@ -1,0 +1,283 @@
+"""The founding paper's study (Section 4, Figs. 3-4): its case, its cases, and its table.
+
+The paper's case (:data:`PAPER_CASE`) is the embedded default case of :mod:`caudal.case`, whose
+schema defaults are the paper's foil and motion (NACA 0012 stand-in, c = 0.1 m, rho = 1000 kg/m^3,
+U = 0.4 m/s, m = 0.8221 kg/m, I_zz = 0.000537 kg m^2/m about the pivot, x_G = 0, pivot at c/3,
+phi = 90 deg, h* = 0.75, alpha0 = 15 deg); it is defined there once and read from here by the
+study, the report and :mod:`caudal.validation`.
+
+The study runs the paper's case over St_TE = 0.10 ... 0.50 in steps of 0.02 at the converged
+default numerics, plus the cases the readings need (the literal sign of phi), through the sweep
+machinery (:mod:`caudal.sweep`): cases run on a process pool, each finished case is stored at
+once, and a rerun computes only what is missing. Everything else (spring designs under other
+readings, the claims of :mod:`caudal.paper.claims`) is a post-process of the stored load
+histories.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from caudal.case import Case, case_from_dict, default_case
+from caudal.paper.readings import LoadHistory, evaluate_readings, lateral_stiffness, mass_study
+from caudal.paper.savings import drive_savings
+
+__all__ = [
+    "PAPER_CASE",
+    "ST_TE_GRID",
+    "QUICK_GRID",
+    "READING_ST_TE",
+    "QUICK_READING_ST_TE",
+    "MASS_FACTORS",
+    "QUICK_NUMERICS",
+    "Study",
+    "study_case",
+    "study_cases",
+    "summary_row",
+    "columns_of",
+    "post_process",
+    "linear_stiffness",
+    "run_study",
+    "write_table",
+    "read_table",
+    "write_dataset",
+]
+
+
+def _paper_case() -> dict[str, dict[str, Any]]:
+    """The fluid, foil and motion of the default case, without its Strouhal number."""
+    data = default_case().to_dict()
+    motion = {k: v for k, v in data["motion"].items() if k != "st_te"}
+    return {"fluid": data["fluid"], "foil": data["foil"], "motion": motion}
+
+
+PAPER_CASE: dict[str, dict[str, Any]] = _paper_case()
+"""The paper's case (Section 4) as case-file tables ``{section: {key: value}}``: ``fluid``,
+``foil`` and ``motion`` of :func:`caudal.case.default_case` (the study sets ``motion.st_te``).
+Read-only by convention: :func:`study_case` copies it."""
+
+ST_TE_GRID = tuple(round(0.10 + 0.02 * i, 2) for i in range(21))
+QUICK_GRID = (0.10, 0.20, 0.30, 0.40, 0.50)
+READING_ST_TE = (0.10, 0.20, 0.30, 0.40, 0.50)
+QUICK_READING_ST_TE = (0.10, 0.30, 0.50)
+MASS_FACTORS = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0)
+QUICK_NUMERICS = {"cycles": 3, "steps_per_cycle": 64, "average_cycles": 1}
+"""Coarse numerics of ``--quick`` (a smoke test of the pipeline, not converged)."""
+
+
+def study_case(st_te: float, *, quick: bool = False, phase_deg: float = 90.0) -> Case:
+    """The paper's case at one trailing-edge Strouhal number."""
+    data = {k: dict(v) for k, v in PAPER_CASE.items()}
+    data["motion"].update(st_te=float(st_te), phase_deg=float(phase_deg))
+    if quick:
+        data["numerics"] = dict(QUICK_NUMERICS)
+    return case_from_dict(data)
+
+
+def study_cases(quick: bool = False) -> list[tuple[dict[str, object], Case]]:
+    """Labelled cases of the study: the St_TE grid, then the phi = -90 deg reading."""
+    grid = QUICK_GRID if quick else ST_TE_GRID
+    reading = QUICK_READING_ST_TE if quick else READING_ST_TE
+    cases: list[tuple[dict[str, object], Case]] = [
+        ({"motion.st_te": s, "motion.phase_deg": 90.0}, study_case(s, quick=quick))
+        for s in grid]
+    cases += [({"motion.st_te": s, "motion.phase_deg": -90.0},
+               study_case(s, quick=quick, phase_deg=-90.0)) for s in reading]
+    return cases
+
+
+@dataclass
+class Study:
+    """Numbers of the study (all derived from the stored case results).
+
+    ``table``: column -> array over the St_TE grid (phi = +90 deg); ``literal_phase``: the same
+    columns for phi = -90 deg at fewer St_TE; ``readings``: St_TE -> reading -> joint -> numbers;
+    ``mass``: St_TE -> factor -> numbers; ``stiffness``: St_TE -> (k_hydro, m w^2, k_hydro of
+    linear theory), the in-phase lateral stiffnesses [N/m per m]; ``savings``: St_TE -> the
+    series, parallel and battery savings of :func:`caudal.paper.savings.drive_savings`.
+    """
+
+    table: dict[str, np.ndarray]
+    literal_phase: dict[str, np.ndarray]
+    readings: dict[float, dict[str, dict[str, dict[str, float]]]] = field(default_factory=dict)
+    mass: dict[float, dict[float, dict[str, float]]] = field(default_factory=dict)
+    stiffness: dict[float, tuple[float, float, float]] = field(default_factory=dict)
+    savings: dict[float, Any] = field(default_factory=dict)
+    wall_seconds: float = 0.0
+    quick: bool = False
+
+
+# ----------------------------------------------------------------------------------------------
+# flattening of one case summary into a table row
+# ----------------------------------------------------------------------------------------------
+
+SCALARS = ("St", "St_TE", "theta0_deg", "frequency_hz", "C_T", "C_P", "efficiency",
+           "alpha_max_deg", "thrust", "power")
+
+
+def summary_row(summary: dict[str, Any]) -> dict[str, float]:
+    """The study's columns from one case's ``summary.json``."""
+    row = {k: float(summary[k]) for k in SCALARS}
+    for joint in ("lateral", "rotational"):
+        d = summary[joint]
+        row[f"{joint}_savable"] = _num(d["savable_fraction"])
+        for scheme in ("constant", "variable", "optimal"):
+            row[f"{joint}_{scheme}_saved"] = _num(d[scheme]["saved_fraction"])
+        row[f"{joint}_compliance_opt"] = _num(d["compliance_opt"])
+        row[f"{joint}_feasible"] = float(bool(d["feasible"]))
+        row[f"{joint}_higher_harmonics"] = _num(d["load_higher_harmonic_share"])
+        row[f"{joint}_negative_asked"] = _num(d["law_fraction_negative"])
+        for key in ("positive_work", "negative_work"):
+            row[f"{joint}_rigid_{key}"] = _num(d["rigid"][key])
+        for scheme in ("constant", "variable", "optimal"):
+            e = d[scheme]
+            row[f"{joint}_{scheme}_cost"] = _num(e["positive_work"]) + _num(
+                e.get("tuning_positive_work", 0.0))
+    return row
+
+
+def _num(x: object) -> float:
+    return float("nan") if x is None else float(x)  # type: ignore[arg-type]
+
+
+def columns_of(rows: Sequence[dict[str, float]]) -> dict[str, np.ndarray]:
+    """Rows -> columns, sorted by St_TE."""
+    order = np.argsort([r["St_TE"] for r in rows])
+    keys = list(rows[0])
+    return {k: np.array([rows[i][k] for i in order]) for k in keys}
+
+
+# ----------------------------------------------------------------------------------------------
+# running
+# ----------------------------------------------------------------------------------------------
+
+
+def _phase(labels: dict[str, object]) -> float:
+    return float(labels["motion.phase_deg"])  # type: ignore[arg-type]
+
+
+def post_process(results: Sequence[tuple[dict[str, object], dict[str, Any],
+                                         dict[str, np.ndarray] | None]],
+                 quick: bool = False) -> Study:
+    """Build the :class:`Study` from (labels, summary, time-series columns) of each case."""
+    main = [(lab, s, ts) for lab, s, ts in results if _phase(lab) > 0]
+    literal = [(lab, s, ts) for lab, s, ts in results if _phase(lab) < 0]
+    study = Study(columns_of([summary_row(s) for _, s, _ in main]),
+                  columns_of([summary_row(s) for _, s, _ in literal]) if literal else {},
+                  quick=quick)
+    reading_st = QUICK_READING_ST_TE if quick else READING_ST_TE
+    for lab, s, ts in main:
+        st = float(lab["motion.st_te"])  # type: ignore[arg-type]
+        if ts is None:
+            continue
+        hist = LoadHistory.from_columns(ts, float(s["period"]))
+        study.savings[st] = drive_savings(hist, speed=float(s["case"]["fluid"]["speed"]))
+        if not any(math.isclose(st, r) for r in reading_st):
+            continue
+        study.readings[st] = evaluate_readings(hist)
+        study.mass[st] = mass_study(hist, MASS_FACTORS)
+        study.stiffness[st] = (*lateral_stiffness(hist), linear_stiffness(s))
+    return study
+
+
+def linear_stiffness(summary: dict[str, Any]) -> float:
+    """In-phase lateral water stiffness ``-Re(Y1/h1)`` [N/m per m] of Theodorsen's theory for
+    the case's motion (an independent check of the sign the simulation finds)."""
+    from caudal.linear import garrick
+
+    case = summary["case"]
+    fluid, foil = case["fluid"], case["foil"]
+    h0 = float(summary["h0"])
+    theta0 = math.radians(float(summary["theta0_deg"]))
+    phase = math.radians(float(case["motion"].get("phase_deg", 90.0)))
+    lin = garrick(density=fluid["density"], speed=fluid["speed"], chord=foil["chord"],
+                  pivot=foil["pivot"], frequency=float(summary["frequency_hz"]), heave=h0,
+                  pitch=theta0 * complex(math.cos(phase), math.sin(phase)))
+    return float(-(lin.lift / h0).real)
+
+
+def write_table(table: dict[str, np.ndarray], path: Path) -> None:
+    """The study table as CSV (one row per St_TE), written atomically."""
+    from caudal.io import atomic_write_text
+
+    keys = list(table)
+    lines = [",".join(keys)]
+    for i in range(len(table[keys[0]])):
+        lines.append(",".join(repr(float(table[k][i])) for k in keys))
+    atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def read_table(path: Path) -> dict[str, np.ndarray]:
+    """Inverse of :func:`write_table`."""
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    keys = rows[0]
+    return {k: np.array([float(r[i]) for r in rows[1:]]) for i, k in enumerate(keys)}
+
+
+
+def _columns(dataset: Any) -> dict[str, np.ndarray]:
+    """Time-series columns of a stored case (xarray Dataset -> plain arrays)."""
+    cols = {name: np.asarray(dataset[name].values, dtype=float) for name in dataset.data_vars}
+    cols["t"] = np.asarray(dataset["t"].values if "t" in dataset else dataset.coords["t"].values,
+                           dtype=float)
+    return cols
+
+
+def run_study(out_dir: str | Path, *, jobs: int | None = None, quick: bool = False,
+              executor: Any = None, progress: Any = None) -> Study:
+    """Run (or resume) every case of the study under ``out_dir/cases`` and post-process it.
+
+    Finished cases are kept in the results store; a rerun computes only the missing ones.
+    """
+    import time
+
+    from caudal.sweep import run_cases
+
+    root = Path(out_dir) / "cases"
+    cases = study_cases(quick)
+    groups = {"main": [c for c in cases if _phase(c[0]) > 0],
+              "literal_phase": [c for c in cases if _phase(c[0]) < 0]}
+    start = time.perf_counter()
+    results = []
+    for name, group in groups.items():
+        labelled = [({"motion.st_te": lab["motion.st_te"]}, case) for lab, case in group]
+        table = run_cases(labelled, root / name, jobs=jobs, executor=executor,
+                          progress=progress, timeseries=(name == "main"))
+        if table.failures():
+            bad = table.failures()[0]
+            raise RuntimeError(f"study case {bad.values} failed: {bad.error}")
+        phase = 90.0 if name == "main" else -90.0
+        for i, rec in enumerate(table.records):
+            ts = _columns(table.timeseries(i)) if name == "main" else None
+            labels = {"motion.st_te": rec.values["motion.st_te"], "motion.phase_deg": phase}
+            results.append((labels, rec.summary or {}, ts))
+    study = post_process(results, quick=quick)
+    study.wall_seconds = time.perf_counter() - start
+    return study
+
+
+def write_dataset(table: dict[str, np.ndarray], path: Path) -> None:
+    """``sweep.nc``: the study table labelled by St_TE, with units, written atomically."""
+    import xarray as xr
+
+    from caudal import quantities
+    from caudal.io import CF_CONVENTIONS, atomic_path
+
+    st = table["St_TE"]
+    data = {k: ("St_TE", v, {"units": quantities.unit(k), "long_name": quantities.long_name(k)})
+            for k, v in table.items() if k != "St_TE"}
+    coord = {"units": quantities.unit("St_TE"), "long_name": quantities.long_name("St_TE")}
+    ds = xr.Dataset(data, coords={"St_TE": ("St_TE", st, coord)},
+                    attrs={"title": "caudal reproduction of the founding paper's Figs. 3-4",
+                           "Conventions": CF_CONVENTIONS,
+                           "comment": "SI units per unit span; docs/conventions.md"})
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf")

@@ -1,0 +1,422 @@
+"""One registry of output quantities: name, unit, long name and the founding paper's equation.
+
+Every scalar of ``summary.json``, every column of ``timeseries.csv`` and ``cycle.csv``, every
+variable of the netCDF files and every label of the figures takes its unit and description from
+here; nothing guesses a unit from the ending of a name.
+
+Units are SI, per unit span for 2-D quantities, written as UDUNITS strings (``"1"`` for a
+non-dimensional number, ``""`` for a text label). Equation numbers refer to the founding paper
+(Power reduction by controlling joint compliance for the propulsion of a biomimetic underwater
+vehicle, IFAC 2008).
+
+Adding a quantity is one line in :data:`_ENTRIES` (or one call of :func:`register` beside the
+code that computes it)::
+
+    register("P_motor", "W/m", "electrical power drawn by the motor, per unit span", "")
+
+Names
+-----
+A name is looked up as given first. Names that carry context, such as the flattened sweep names
+``lateral_constant_saved_fraction`` or the dotted ``lateral.constant.saved_fraction``, are split
+into explicit prefixes (a joint: ``lateral``/``rotational``; a drive scheme:
+``rigid``/``constant``/``variable``/``optimal``; a group: ``numerics``, ``checks``), and the
+rest is looked up with the most specific context first: ``<joint>.<scheme>.<rest>``,
+``<joint>.scheme.<rest>``, ``<joint>.<rest>``, ``scheme.<rest>``, ``<rest>`` (a group's names
+only as ``<group>.<rest>``). Only registered entries are ever returned.
+
+Entries that a module registers when it is imported (e.g. ``checks.*`` in
+:mod:`caudal.checks`) are known once that module is imported; entries of the core outputs are
+declared here so that readers of stored results find them without importing the physics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = [
+    "Quantity",
+    "QUANTITIES",
+    "JOINTS",
+    "SCHEMES",
+    "register",
+    "quantity",
+    "unit",
+    "long_name",
+    "label",
+    "units_of",
+    "flat_names",
+]
+
+JOINTS = ("lateral", "rotational")
+SCHEMES = ("rigid", "constant", "variable", "optimal", "parallel", "parallel_variable",
+           "series_parallel", "series_parallel_variable")
+_SCHEMES_LONGEST_FIRST = tuple(sorted(SCHEMES, key=len, reverse=True))
+_SUBTABLES = ("electrical", "best")
+"""Tables nested in a joint's design: a scheme's battery energy, the joint's best drive."""
+_GROUPS = ("numerics", "checks")
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """One output quantity.
+
+    Attributes
+    ----------
+    name : str
+        Registry key (possibly qualified by a context, e.g. ``lateral.compliance_opt``).
+    unit : str
+        UDUNITS unit string; ``"1"`` non-dimensional, ``""`` a text label.
+    long_name : str
+        CF-style description, without the unit.
+    equation : str
+        Equation(s) of the founding paper it implements (``"Eq. 5"``), or ``""``.
+    symbol : str
+        Short symbol for axis labels (defaults to the last part of the name).
+    """
+
+    name: str
+    unit: str
+    long_name: str
+    equation: str = ""
+    symbol: str = ""
+
+    @property
+    def label(self) -> str:
+        """Axis label: ``symbol [unit]``, ``[-]`` for a non-dimensional number."""
+        unit_text = "-" if self.unit in ("", "1") else self.unit
+        return f"{self.symbol or self.name.rpartition('.')[2]} [{unit_text}]"
+
+    @property
+    def description(self) -> str:
+        """The long name followed by the equation reference, if any."""
+        return f"{self.long_name} ({self.equation})" if self.equation else self.long_name
+
+
+QUANTITIES: dict[str, Quantity] = {}
+"""Every registered quantity by name; filled by :func:`register`."""
+
+
+def register(name: str, unit: str, long_name: str, equation: str = "",
+             symbol: str = "") -> Quantity:
+    """Add one quantity to :data:`QUANTITIES` and return it.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is already registered with a different definition.
+    """
+    entry = Quantity(name, unit, long_name, equation, symbol)
+    known = QUANTITIES.get(name)
+    if known is not None and known != entry:
+        raise ValueError(f"quantity {name!r} is already registered as {known}")
+    QUANTITIES[name] = entry
+    return entry
+
+
+_LOAD = {"lateral": "N/m", "rotational": "N m/m"}
+_DISPLACEMENT = {"lateral": "m", "rotational": "rad"}
+_COMPLIANCE = {"lateral": "m/(N/m)", "rotational": "rad/(N m/m)"}
+_STIFFNESS = {"lateral": "(N/m)/m", "rotational": "(N m/m)/rad"}
+_GEAR = {"lateral": "rad/m", "rotational": "1"}
+
+# name, unit, long name, equation, symbol
+_ENTRIES: tuple[tuple[str, str, str, str, str], ...] = (
+    # --- performance (caudal.metrics) -------------------------------------------------------
+    ("C_T", "1", "thrust coefficient, mean thrust / (rho U^2 c / 2)", "Eq. 5", "C_T"),
+    ("C_P", "1", "input power coefficient, mean power / (rho U^3 c / 2)", "Eq. 6", "C_P"),
+    ("efficiency", "1", "propulsive efficiency C_T / C_P", "Eq. 7", "eta"),
+    ("St", "1", "Strouhal number on the sway amplitude, f 2 h0 / U", "Eq. 8", "St"),
+    ("St_TE", "1", "Strouhal number on the trailing-edge excursion, f A_TE / U", "Eq. 9",
+     "St_TE"),
+    ("thrust", "N/m", "mean thrust on the foil per unit span", "Eq. 3", "X_mean"),
+    ("power", "W/m", "mean power delivered to the fluid per unit span", "Eq. 4", "P"),
+    ("alpha_max_deg", "deg", "largest angle of attack at the pivot over the averaged cycles",
+     "", "alpha_max"),
+    ("te_excursion", "m", "peak-to-peak lateral excursion of the trailing edge A_TE", "Eq. 9",
+     "A_TE"),
+    ("Y_mean", "N/m", "mean lateral hydrodynamic force per unit span", "", "Y_mean"),
+    ("M_mean", "N m/m", "mean hydrodynamic moment about the pivot per unit span", "", "M_mean"),
+    ("Y1_amplitude", "N/m", "amplitude of the first harmonic of the lateral force", "Eq. 25",
+     "Y1"),
+    ("Y1_phase_deg", "deg", "phase of the first harmonic of the lateral force against the sway",
+     "Eq. 25", "phi_Y1"),
+    ("M1_amplitude", "N m/m", "amplitude of the first harmonic of the moment about the pivot",
+     "Eq. 27", "M1"),
+    ("M1_phase_deg", "deg", "phase of the first harmonic of the moment against the sway",
+     "Eq. 27", "phi_M1"),
+    ("C_L", "1", "final lift coefficient of an impulsively started foil", "", "C_L"),
+    ("C_D", "1", "final drag coefficient of an impulsively started foil", "", "C_D"),
+    ("C_M", "1", "final moment coefficient about the pivot, M / (rho U^2 c^2 / 2)", "", "C_M"),
+    ("chords_travelled", "1", "distance travelled in chords at the end of the run", "", "s"),
+    # --- derived motion (caudal.case) -------------------------------------------------------
+    ("frequency_hz", "Hz", "oscillation frequency f", "", "f"),
+    ("theta0_deg", "deg", "yaw amplitude theta0", "", "theta0"),
+    ("h0", "m", "sway amplitude of the pivot h0", "", "h0"),
+    ("period", "s", "oscillation period T = 1 / f", "", "T"),
+    # --- numerics (caudal.simulation) -------------------------------------------------------
+    ("numerics.time_step", "s", "time step of the flow simulation", "", "dt"),
+    ("numerics.steps", "1", "number of time steps", "", "steps"),
+    ("numerics.vortices_at_end", "1", "number of wake vortices at the end of the run", "", "N"),
+    ("numerics.vortices_merged", "1", "number of wake vortices merged away by the wake management",
+     "", "merged"),
+    ("numerics.body_hits", "1", "number of wake vortices that reached the body and were removed",
+     "", "hits"),
+    ("numerics.wall_seconds", "s", "wall time of the flow simulation", "", "wall"),
+    # --- spring design of one joint (caudal.drive, caudal.simulation.design_summary) ----------
+    ("feasible", "1", "1 if the optimum constant compliance C_op lies within the bounds",
+     "Eq. 36", "feasible"),
+    ("savable_fraction", "1", "paper's savable energy of the rigid drive, 2|W-| / (W+ + |W-|)",
+     "Fig. 4", "savable"),
+    ("foil_work", "J/m", "work done on the foil per cycle per unit span", "", "W_foil"),
+    ("tuning_cost", "", "cost model of the compliance-tuning mechanism (a label)", "", ""),
+    ("load_higher_harmonic_share", "1",
+     "share of the higher harmonics in the amplitude of the actuator load", "", "higher"),
+    ("law_fraction_negative", "1",
+     "fraction of the cycle where the paper's law asks for a negative compliance", "Eq. 39", ""),
+    ("law_fraction_lower", "1",
+     "fraction of the cycle where the paper's law sits at the lower compliance bound", "Eq. 39",
+     ""),
+    ("law_fraction_upper", "1",
+     "fraction of the cycle where the paper's law sits at the upper compliance bound", "Eq. 39",
+     ""),
+    # --- energy of one drive scheme (caudal.drive.energy.SchemeEnergy) -----------------------
+    ("positive_work", "J/m", "positive actuator work per cycle per unit span", "Eq. 28", "W+"),
+    ("negative_work", "J/m", "negative actuator work per cycle per unit span", "Eq. 28", "W-"),
+    ("net_work", "J/m", "net actuator work per cycle per unit span", "Eq. 28", "W"),
+    ("tuning_work", "J/m", "net work of the compliance-tuning mechanism per cycle", "Eq. 40",
+     "W_tune"),
+    ("tuning_positive_work", "J/m", "positive work of the compliance-tuning mechanism per cycle",
+     "Eq. 40", "W_tune+"),
+    ("saved_fraction", "1",
+     "energy saved against the rigid drive, 1 - cost / W+_rigid (no regeneration)", "", "saved"),
+    ("saved_fraction_absolute", "1",
+     "energy saved against the rigid drive when negative work costs as much as positive work",
+     "", "saved_abs"),
+    ("saved_fraction_regenerative", "1",
+     "energy saved against the rigid drive by an ideal regenerative drive", "", "saved_regen"),
+    ("parallel_feasible", "1", "1 if the least-work constant parallel stiffness lies within "
+     "the bounds", "", "feasible_k"),
+    # --- battery energy of one drive scheme (caudal.drive.motor.ElectricalEnergy) ----------
+    ("electrical.energy", "J", "battery energy per cycle, drawn - recovered", "", "E_bat"),
+    ("electrical.drawn", "J", "energy the battery delivers per cycle", "", "E_drawn"),
+    ("electrical.recovered", "J", "energy the battery takes back per cycle (regeneration)", "",
+     "E_rec"),
+    ("electrical.mechanical", "J", "net work of the actuator on its joint per cycle, whole span",
+     "Eq. 28", "W_mech"),
+    ("electrical.copper_loss", "J", "winding (copper) loss R i^2 per cycle", "", "E_Cu"),
+    ("electrical.friction_loss", "J", "Coulomb and viscous friction loss of the motor per cycle",
+     "", "E_fr"),
+    ("electrical.gear_loss", "J", "gearbox loss per cycle", "", "E_gear"),
+    ("electrical.braking_loss", "J", "negative electrical energy not regenerated per cycle",
+     "", "E_brake"),
+    ("electrical.tuning", "J", "battery energy drawn by the spring-tuning mechanism per cycle",
+     "", "E_tune"),
+    ("electrical.rms_torque", "N m", "root mean square motor torque", "", "tau_rms"),
+    ("electrical.peak_torque", "N m", "peak motor torque", "", "tau_peak"),
+    ("electrical.peak_speed", "rad/s", "peak motor speed", "", "omega_peak"),
+    ("electrical.energy_per_metre", "J/m", "battery energy per metre travelled", "", "E_bat/L"),
+    ("electrical.saved_fraction", "1", "battery energy saved against the rigid drive", "",
+     "saved_bat"),
+    ("electrical.schedule", "", "how the scheme's spring was chosen (a label)", "", ""),
+    ("electrical.gear_ratio_at_bound", "1", "1 if the optimal gear ratio hit its search bound",
+     "", ""),
+    ("best.scheme", "", "cheapest drive scheme of the joint (a label)", "", ""),
+    ("best.basis", "", "what the best scheme minimises: battery or mechanical (a label)", "",
+     ""),
+    ("best.scheme_index", "1", "position of the best scheme in caudal.drive.SCHEMES (rigid, "
+     "constant, variable, optimal, parallel, parallel_variable, series_parallel, "
+     "series_parallel_variable)", "", "best"),
+    ("best.energy", "J", "battery energy per cycle of the best scheme", "", "E_bat"),
+    ("best.cost", "J/m", "charged mechanical cost per cycle of the best scheme", "", "cost"),
+    ("best.saved_fraction", "1", "saving of the best scheme against the rigid drive", "",
+     "saved"),
+    # --- the paper study's table (caudal.reproduce) -----------------------------------------
+    ("savable", "1", "paper's savable energy of the rigid drive, 2|W-| / (W+ + |W-|)", "Fig. 4",
+     "savable"),
+    ("saved", "1", "energy saved against the rigid drive, 1 - cost / W+_rigid", "Fig. 4",
+     "saved"),
+    ("higher_harmonics", "1", "share of the higher harmonics in the actuator load", "", ""),
+    ("negative_asked", "1", "fraction of the cycle where the paper's law asks for C < 0",
+     "Eq. 39", ""),
+    ("scheme.cost", "J/m", "positive actuator and tuning work per cycle per unit span", "",
+     "cost"),
+    # --- cycle.csv (caudal.simulation.CaseResult.cycle_signals) ------------------------------
+    ("scheme.power", "W/m", "actuator power over one cycle, interval mean", "Eq. 28", "P_a"),
+    ("scheme.tuning_power", "W/m", "power of the compliance-tuning mechanism over one cycle, "
+     "interval mean", "Eq. 40", "P_tune"),
+    # --- timeseries.csv (caudal.simulation.CaseResult.timeseries) ----------------------------
+    ("t", "s", "time", "", "t"),
+    ("h", "m", "sway (lateral) position of the pivot", "", "h"),
+    ("theta", "rad", "yaw angle, counter-clockwise from +X", "", "theta"),
+    ("X", "N/m", "hydrodynamic force on the foil along +X (thrust > 0) per unit span", "Eq. 3",
+     "X"),
+    ("Y", "N/m", "hydrodynamic force on the foil along +Y per unit span", "", "Y"),
+    ("M", "N m/m", "hydrodynamic moment on the foil about the pivot, counter-clockwise, per unit "
+     "span", "", "M"),
+    ("hdot", "m/s", "sway velocity of the pivot", "", "hdot"),
+    ("thetadot", "rad/s", "yaw rate", "", "thetadot"),
+    ("te_y", "m", "lateral position of the trailing edge", "Eq. 9", "y_TE"),
+    ("shed_gamma", "m^2/s", "circulation of the vortex shed in the step", "", "Gamma_shed"),
+    ("F_i", "N/m", "lateral inertial force of the foil's own mass", "Eqs. 12-17, 20", "F_i"),
+    ("M_i", "N m/m", "inertial moment of the foil's own mass about the pivot", "Eqs. 14, 21",
+     "M_i"),
+    ("F_a", "N/m", "lateral actuator force with a rigid connection, F_i - Y", "Eq. 20", "F_a"),
+    ("M_a", "N m/m", "rotational actuator moment with a rigid connection, M_i - M", "Eq. 21",
+     "M_a"),
+    ("P_al_rigid", "W/m", "lateral actuator power with a rigid connection, F_a hdot", "Eq. 28",
+     "P_al"),
+    ("P_ar_rigid", "W/m", "rotational actuator power with a rigid connection, M_a thetadot",
+     "Eq. 28", "P_ar"),
+    ("h_a", "m", "lateral actuator position with the best constant spring, h + C F_a",
+     "Eq. 18", "h_a"),
+    ("theta_a", "rad", "rotational actuator position with the best constant spring, "
+     "theta + C M_a", "Eq. 19", "theta_a"),
+    ("P_al_constant", "W/m", "lateral actuator power with the best constant spring", "Eq. 28",
+     "P_al"),
+    ("P_ar_constant", "W/m", "rotational actuator power with the best constant spring", "Eq. 28",
+     "P_ar"),
+)
+
+for _entry in _ENTRIES:
+    register(*_entry)
+
+for _joint in JOINTS:  # the entries whose unit depends on the joint
+    _C = _COMPLIANCE[_joint]
+    register(f"{_joint}.compliance_opt", _C, "optimum constant compliance C_op (may be < 0)",
+             "Eq. 36", "C_op")
+    register(f"{_joint}.compliance_constant", _C,
+             "best constant compliance within the bounds (least positive actuator work)", "",
+             "C")
+    register(f"{_joint}.compliance_direct", _C,
+             "compliance minimising the 2 omega actuator power oscillation (check of Eq. 36)",
+             "Eq. 36", "C_direct")
+    register(f"{_joint}.load", _LOAD[_joint], "actuator load over one cycle, interval mean",
+             "Eqs. 20-21", "F_a" if _joint == "lateral" else "M_a")
+    register(f"{_joint}.displacement", _DISPLACEMENT[_joint], "joint displacement", "", "x")
+    register(f"{_joint}.scheme.compliance", _C, "spring compliance over one cycle, d / F",
+             "Eqs. 18-19", "C")
+    register(f"{_joint}.scheme.rms_load", _LOAD[_joint],
+             "root mean square of the actuator load over the cycle", "", "F_rms")
+    _K = _STIFFNESS[_joint]
+    register(f"{_joint}.scheme.stiffness", _K,
+             "constant parallel stiffness from the body to the foil", "", "k")
+    register(f"{_joint}.stiffness_opt", _K,
+             "constant parallel stiffness with the least positive work, unbounded", "", "k_opt")
+    register(f"{_joint}.stiffness_rms", _K,
+             "constant parallel stiffness with the least mean squared load, unbounded", "",
+             "k_rms")
+    register(f"{_joint}.electrical.stiffness", _K,
+             "constant parallel stiffness chosen for the battery", "", "k")
+    register(f"{_joint}.electrical.compliance", _C,
+             "constant series compliance chosen for the battery", "", "C")
+    register(f"{_joint}.electrical.gear_ratio", _GEAR[_joint],
+             "gear ratio, motor angle per joint angle (per metre of sway)", "", "n")
+    register(f"{_joint}.best.gear_ratio", _GEAR[_joint], "gear ratio of the best scheme", "",
+             "n")
+
+
+# --------------------------------------------------------------------------------------------
+# look-up
+# --------------------------------------------------------------------------------------------
+
+
+def _strip(name: str, prefixes: Iterable[str]) -> tuple[str, str]:
+    """``(prefix, rest)`` if ``name`` starts with one of ``prefixes`` and ``.`` or ``_``."""
+    for prefix in prefixes:
+        for sep in (".", "_"):
+            if name.startswith(prefix + sep) and len(name) > len(prefix) + 1:
+                return prefix, name[len(prefix) + 1:]
+    return "", name
+
+
+def _candidates(name: str) -> tuple[list[str], str, str]:
+    """Registry keys to try for ``name``, most specific first; and its joint and scheme."""
+    group, rest = _strip(name, _GROUPS)
+    if group:
+        return [f"{group}.{rest}"], "", ""
+    joint, rest = _strip(name, JOINTS)
+    scheme, rest = _strip(rest, _SCHEMES_LONGEST_FIRST)
+    sub, tail = _strip(rest, _SUBTABLES)
+    if sub:  # "electrical_energy" (flattened) and "electrical.energy" (dotted) alike
+        rest = f"{sub}.{tail}"
+    keys = []
+    if joint and scheme:
+        keys += [f"{joint}.{scheme}.{rest}", f"{joint}.scheme.{rest}"]
+    if joint:
+        keys.append(f"{joint}.{rest}")
+    if scheme:
+        keys.append(f"scheme.{rest}")
+    if joint or scheme:
+        keys.append(rest)
+    return keys, joint, scheme
+
+
+def _lookup(name: str) -> tuple[Quantity, str, str]:
+    if name in QUANTITIES:
+        return QUANTITIES[name], "", ""
+    keys, joint, scheme = _candidates(name)
+    for key in keys:
+        if key in QUANTITIES:
+            return QUANTITIES[key], joint, scheme
+    raise KeyError(f"no registered quantity {name!r} (caudal.quantities)")
+
+
+def quantity(name: str) -> Quantity:
+    """The registry entry of ``name`` (see the module notes on names).
+
+    Raises
+    ------
+    KeyError
+        If no registered entry matches.
+    """
+    return _lookup(name)[0]
+
+
+def unit(name: str) -> str:
+    """Unit of ``name`` (UDUNITS string; ``"1"`` non-dimensional). KeyError if unknown."""
+    return _lookup(name)[0].unit
+
+
+def long_name(name: str) -> str:
+    """CF-style long name of ``name``, with its joint and drive scheme, and the paper's
+    equation. KeyError if unknown.
+
+    Examples
+    --------
+    >>> long_name("lateral_constant_saved_fraction")
+    'lateral joint, constant drive: energy saved against the rigid drive, 1 - cost / W+_rigid (no regeneration)'
+    """  # noqa: E501
+    entry, joint, scheme = _lookup(name)
+    if joint and scheme:
+        return f"{joint} joint, {scheme} drive: {entry.description}"
+    if joint or scheme:
+        return f"{joint} joint: {entry.description}" if joint else \
+            f"{scheme} drive: {entry.description}"
+    return entry.description
+
+
+def label(name: str) -> str:
+    """Axis label of ``name``: ``symbol [unit]`` (``[-]`` for a pure number)."""
+    return _lookup(name)[0].label
+
+
+def flat_names(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Leaves of a nested summary as ``{dotted.name: value}`` (``version``, ``case``, ``units``
+    left out at the top)."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        if not prefix and key in ("version", "case", "units"):
+            continue
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flat_names(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+def units_of(names: Iterable[str]) -> dict[str, str]:
+    """``{name: unit}`` for every name (KeyError on the first unknown one)."""
+    return {name: unit(name) for name in names}

@@ -1,0 +1,113 @@
+"""Anderson et al. (1998)'s data and how caudal reads them (caudal/experiment.py)."""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from caudal import experiment as ex
+from caudal.case import case_from_dict
+
+DATA = Path(ex.__file__).parent / ex.DATA_FILE
+
+
+def test_packaged_data_are_read_completely() -> None:
+    data = ex.load_anderson()
+    with DATA.open(encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert sum(s.st.size for s in data) == len(rows) == 125
+    assert len(data) == 2 * 3 * 3  # two conditions, three quantities, three series
+    for s in data:
+        assert np.all(np.diff(s.st) > 0)
+    assert (DATA.parent / "README.md").is_file()  # provenance travels with the data
+
+
+def test_interpolation_is_exact_at_the_points_and_nan_outside() -> None:
+    s = ex.series_of(ex.load_anderson(), ex.LABELS[ex.KINEMATICS[0]], "C_T", "experiment")
+    assert np.allclose(s.at(s.st), s.value)
+    assert np.isnan(s.at([0.01, 0.99])).all()
+    mid = 0.5 * (s.st[0] + s.st[1])
+    assert s.at(mid) == pytest.approx(0.5 * (s.value[0] + s.value[1]))
+
+
+def test_linear_series_establishes_st_te_and_nominal_angle_for_the_paper_case() -> None:
+    # Garrick's theory is exact for the linear series once the labels are read right
+    data = ex.load_anderson()
+    paper = ex.KINEMATICS[0]
+    assert ex.linear_theory_mismatch(data, paper, paper, "st_te") < 0.03
+    assert ex.linear_theory_mismatch(data, paper, paper, "st") > 0.2
+
+
+def test_linear_series_establishes_that_the_second_condition_is_h_0_75() -> None:
+    data = ex.load_anderson()
+    light = ex.KINEMATICS[1]
+    label = ex.LABELS[light]
+    assert (label.h_star, light.h_star) == (0.25, 0.75)
+    assert ex.linear_theory_mismatch(data, label, light, "st_te") < 0.04
+    for abscissa in ("st_te", "st"):
+        assert ex.linear_theory_mismatch(data, label, label, abscissa) > 0.2
+    with pytest.raises(ValueError, match="abscissa"):
+        ex.linear_theory_mismatch(data, label, light, "f")
+
+
+def test_anderson_case_has_the_requested_st_te_and_angle() -> None:
+    case = case_from_dict(ex.anderson_case(ex.KINEMATICS[1], 0.3, "naca",
+                                           {"cycles": 3, "steps_per_cycle": 64}))
+    assert case.foil.profile == "naca" and case.foil.pivot == pytest.approx(1 / 3)
+    f, theta0 = ex.motion_of(ex.KINEMATICS[1], 0.3)
+    assert case.motion.frequency == pytest.approx(f)
+    assert case.motion.theta0 == pytest.approx(theta0)
+    assert case.fluid.speed * case.foil.chord / 1e-6 == pytest.approx(40_000)  # Anderson's Re
+
+
+def test_rms_relative_and_tables() -> None:
+    assert ex.rms_relative([1.1, 0.9], [1.0, 1.0]) == pytest.approx(0.1)
+    assert ex.rms_relative([1.0, np.nan], [2.0, 1.0]) == pytest.approx(0.5)
+    data = ex.load_anderson()
+    kin = ex.KINEMATICS[0]
+    model = ex.series_of(data, kin, "C_P", "model")
+    st = [x for x in model.st if 0.15 <= x <= 0.45]
+    results = {"exact": [{"C_P": v} for v in model.at(st)],
+               "double": [{"C_P": 2 * v} for v in model.at(st)]}
+    table = ex.comparison_table(data, kin, "C_P", st, results)
+    assert table.rms_against_model("exact") == pytest.approx(0.0, abs=1e-12)
+    assert table.rms_against_model("double") == pytest.approx(1.0)
+    assert "caudal double" in table.markdown()
+    with pytest.raises(ValueError, match="results"):
+        ex.comparison_table(data, kin, "C_P", st[:-1], results)
+    with pytest.raises(ValueError, match="quantity"):
+        ex.comparison_table(data, kin, "thrust", st, results)
+
+
+@pytest.mark.slow
+def test_caudal_follows_anderson_model_for_both_conditions_once_read_right() -> None:
+    # the model is the method caudal implements (on a Joukowski profile): with the established
+    # reading they agree; run at the label's h* = 0.25 the lightly loaded case is far off
+    data = ex.load_anderson()
+    numerics = {"cycles": 5, "steps_per_cycle": 128}
+    st = [0.2, 0.3, 0.4]
+    for kin in ex.KINEMATICS:
+        res = ex.run_comparison(kin, st, {"inviscid": {}}, "joukowski", numerics)
+        for q in ex.QUANTITIES:
+            assert ex.comparison_table(data, kin, q, st, res).rms_against_model("inviscid") < 0.12
+    label = ex.LABELS[ex.KINEMATICS[1]]
+    res = ex.run_comparison(label, st, {"inviscid": {}}, "joukowski", numerics)
+    wrong = ex.comparison_table(data, ex.KINEMATICS[1], "C_P", st, res)
+    assert wrong.rms_against_model("inviscid") > 0.4
+
+
+@pytest.mark.slow
+def test_validation_page_holds_what_the_code_computes() -> None:
+    # the "against measurement" section of docs/validation.md, recomputed (about 40 runs)
+    page = (Path(ex.__file__).parents[1] / "docs" / "validation.md").read_text(encoding="utf-8")
+    assert ex.page_section(page) == ex.validation_section()
+
+
+def test_page_section_markers() -> None:
+    section = f"{ex.SECTION_BEGIN}\nnew\n{ex.SECTION_END}"
+    text = f"head\n{ex.SECTION_BEGIN}\nold\n{ex.SECTION_END}\ntail\n"
+    assert ex.replace_section(text, section) == f"head\n{section}\ntail\n"
+    assert ex.page_section(ex.replace_section(text, section)) == section
+    assert ex.replace_section("head\n", section) == f"head\n\n{section}\n"
+    assert ex.page_section("no section") == ""

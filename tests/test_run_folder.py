@@ -1,0 +1,167 @@
+"""Never delete what caudal did not write; partial folders and SIGTERM; OS errors and bad --out
+(issue 12)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from caudal import io
+from caudal.cli import _terminate_as_exit, main
+from caudal.errors import InputError
+
+SHORT = ["numerics.cycles=2", "numerics.steps_per_cycle=20", "numerics.average_cycles=1"]
+
+
+def run(capsys, out: str, *extra: str) -> tuple[int, list[str]]:
+    code = main(["run", "--out", out, "--no-progress", *[a for s in SHORT for a in ("--set", s)],
+                 *extra])
+    return code, capsys.readouterr().err.strip().splitlines()
+
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    import caudal.simulation
+
+    def simulate(case, progress=None):
+        raise AssertionError("must refuse before computing")
+
+    monkeypatch.setattr(caudal.simulation, "simulate", simulate)
+
+
+def an_earlier_run(folder: Path) -> None:
+    folder.mkdir()
+    for name in io.RUN_MARKERS:
+        (folder / name).write_text("old")
+
+
+@pytest.mark.parametrize("extra", ["notes.txt", "data/", ".hidden"])
+def test_a_run_folder_with_user_files_is_never_replaced(tmp_path: Path, capsys, no_simulation,
+                                                        extra: str) -> None:
+    out = tmp_path / "run"
+    an_earlier_run(out)
+    if extra.endswith("/"):
+        (out / extra).mkdir()
+        (out / extra / "precious.csv").write_text("1,2,3")
+    else:
+        (out / extra).write_text("precious")
+    code, err = run(capsys, str(out))
+    assert code == 2 and len(err) == 1 and "did not write" in err[0]
+    assert extra.rstrip("/") in err[0]
+    assert sorted(p.name for p in out.iterdir()) == sorted([*io.RUN_MARKERS, extra.rstrip("/")])
+
+
+def test_a_folder_of_caudal_files_only_is_replaced(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "run"
+    code, _ = run(capsys, str(out), "--animate")
+    assert code == 0
+    written = {p.name for p in out.iterdir()}
+    assert written <= set(io.RUN_FILES), written - set(io.RUN_FILES)  # RUN_FILES is complete
+    assert "wake.gif" in written
+    (out / "summary.json").write_text("old")
+    code, _ = run(capsys, str(out))
+    assert code == 0
+    assert (out / "summary.json").read_text() != "old"
+    assert not (out / "wake.gif").exists()  # this run wrote no animation
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_stale_partial_folders_are_removed_and_live_ones_kept(tmp_path: Path) -> None:
+    target = tmp_path / "run"
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)
+    stale = tmp_path / f".run.partial-{int(dead.stdout)}-0badc0de"
+    live = tmp_path / f".run.partial-{os.getpid()}-0000beef"
+    old = tmp_path / ".run.partial-deadbeef"  # an older caudal's name, without a process id
+    other = tmp_path / f".other.partial-{int(dead.stdout)}-0badc0de"
+    for folder in (stale, live, old, other):
+        folder.mkdir()
+        (folder / "summary.json").write_text("{}")
+    past = time.time() - 2 * io.STALE_SECONDS
+    os.utime(old, (past, past))
+    with io.atomic_directory(target) as tmp:
+        (tmp / "summary.json").write_text("{}")
+    assert not stale.exists() and not old.exists()
+    assert live.exists() and other.exists()  # a run still going; another target's
+
+
+def test_sigterm_while_writing_removes_the_partial_folder(tmp_path: Path) -> None:
+    target = tmp_path / "run"
+    with pytest.raises(SystemExit) as info, _terminate_as_exit(), \
+            io.atomic_directory(target) as tmp:
+        (tmp / "summary.json").write_text("{}")
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5)  # the handler raises before this ends
+    assert info.value.code == 143
+    assert list(tmp_path.iterdir()) == []
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # handler restored
+
+
+def wait_for_sigterm_handler(pid: int, timeout: float = 60.0) -> None:
+    """Wait until process ``pid`` catches SIGTERM (Linux: ``SigCgt`` in /proc/PID/status)."""
+    status = Path(f"/proc/{pid}/status")
+    if not status.exists():
+        time.sleep(5.0)
+        return
+    end = time.monotonic() + timeout
+    bit = 1 << (signal.SIGTERM - 1)
+    while time.monotonic() < end:
+        for line in status.read_text().splitlines():
+            if line.startswith("SigCgt:") and int(line.split()[1], 16) & bit:
+                return
+        time.sleep(0.05)
+    raise AssertionError("caudal run never installed its SIGTERM handler")
+
+
+def test_sigterm_of_caudal_run_leaves_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "caudal", "run", "--out", str(out),
+                             "--no-progress", "--set", "numerics.cycles=30"],
+                            stderr=subprocess.PIPE, text=True)
+    wait_for_sigterm_handler(proc.pid)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert err.strip().splitlines()[-1] == "caudal: terminated; nothing written", err
+    assert "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("out", "fragment"), [("", "the name is empty"),
+                                                ("/proc/x", "cannot")])
+def test_bad_output_folders_exit_2_with_one_line(tmp_path: Path, capsys, no_simulation,
+                                                 out: str, fragment: str) -> None:
+    if out.startswith("/proc") and not Path("/proc").is_dir():
+        pytest.skip("no /proc")
+    code, err = run(capsys, out)
+    assert code == 2 and len(err) == 1 and fragment in err[0], err
+    assert "Errno" not in err[0]
+
+
+def test_os_errors_while_writing_exit_2_with_one_line(tmp_path: Path, capsys,
+                                                      monkeypatch) -> None:
+    import caudal.io
+
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device", str(tmp_path / "summary.json"))
+
+    monkeypatch.setattr(caudal.io, "write_run", full_disk)
+    code, err = run(capsys, str(tmp_path / "run"))
+    assert code == 2 and err == [f"caudal: error: {tmp_path / 'summary.json'}: No space left "
+                                 "on device"]
+
+
+def test_check_output_dir_refuses_symlinks_and_empty_names(tmp_path: Path) -> None:
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    with pytest.raises(InputError, match="not a folder"):
+        io.check_output_dir(tmp_path / "link")
+    with pytest.raises(InputError, match="empty"):
+        io.check_output_dir("")
