@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from caudal import __version__
 from caudal.case import Case, HarmonicMotion, ImpulsiveMotion
-from caudal.drive import JointDesign, design_joint, inertial_loads
+from caudal.drive import JointDesign, actuator_load, design_joint, inertial_loads
 from caudal.errors import CaseError
 from caudal.flow import kinematics
 from caudal.flow.drag import DragLoads, profile_drag, with_profile_drag
@@ -133,12 +133,12 @@ class CaseResult:
     @property
     def actuator_force(self) -> NDArray[np.float64]:
         """F_a = F_i - Y [N/m], the lateral drive load with a rigid connection (Eq. 20)."""
-        return self.inertial_force - self.flow.force_y
+        return actuator_load(self.inertial_force, self.flow.force_y)  # Eq. (20)
 
     @property
     def actuator_moment(self) -> NDArray[np.float64]:
         """M_a = M_i - M [N m/m], the rotational drive load (Eq. 21)."""
-        return self.inertial_moment - self.flow.moment
+        return actuator_load(self.inertial_moment, self.flow.moment)  # Eq. (21)
 
     def summary(self) -> dict[str, Any]:
         """JSON-able summary: version, resolved case, derived motion, metrics, spring designs."""
@@ -282,8 +282,9 @@ def simulate(case: Case, progress: Callable[[float], None] | None = None) -> Cas
     t = flow.time[win.index]
     designs: list[JointDesign | None] = []
     motors = case.motors
-    for dof, x, load, joint in (("lateral", flow.heave, fi - flow.force_y, "sway"),
-                                ("rotational", flow.pitch, mi - flow.moment, "yaw")):
+    loads = (("lateral", flow.heave, actuator_load(fi, flow.force_y), "sway"),  # Eq. (20)
+             ("rotational", flow.pitch, actuator_load(mi, flow.moment), "yaw"))  # Eq. (21)
+    for dof, x, load, joint in loads:
         if joint_moves(x[win.index], f.chord if dof == "lateral" else 1.0):
             designs.append(design_joint(t, x[win.index], load[win.index], dof=dof,
                                         tuning_cost=TUNING_COST, motor=motors.get(joint),

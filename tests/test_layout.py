@@ -94,9 +94,10 @@ def test_wake_does_not_import_the_solver() -> None:
 
 
 def test_paper_modules_are_layered() -> None:
-    """readings <- study <- claims <- report: no module imports one below it in reverse."""
+    """readings <- savings, measured <- study <- claims <- report: no module imports one below
+    it in reverse."""
     edges = graph()
-    order = ["caudal.paper.readings", "caudal.paper.study", "caudal.paper.claims",
-             "caudal.paper.report"]
+    order = ["caudal.paper.readings", "caudal.paper.savings", "caudal.paper.measured",
+             "caudal.paper.study", "caudal.paper.claims", "caudal.paper.report"]
     for i, m in enumerate(order):
         assert not edges[m] & set(order[i + 1:]), (m, edges[m] & set(order[i + 1:]))

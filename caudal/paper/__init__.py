@@ -10,6 +10,8 @@ Modules, each importing only those above it (no import loop):
 - :mod:`caudal.paper.readings`: alternative readings of Section 3 evaluated on one load history;
 - :mod:`caudal.paper.savings`: what does save energy: series against parallel springs,
   mechanical and battery energy with the example motors, over the study's loads;
+- :mod:`caudal.paper.measured`: the study beside Anderson et al.'s (1998) measurements and
+  model curve, with a profile-drag column computed from the study's own motion;
 - :mod:`caudal.paper.study`: the paper's case (:data:`PAPER_CASE`, defined once), the study's
   cases, running them through :mod:`caudal.sweep` and the study table;
 - :mod:`caudal.paper.claims`: the paper's six claims with caudal's numbers and verdicts;

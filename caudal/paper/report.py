@@ -22,6 +22,7 @@ from caudal.paper.claims import (
     evaluate_claims,
     saving_bound,
 )
+from caudal.paper.measured import experiment_section, fig_experiment, measured_points
 from caudal.paper.savings import fig_savings, savings_section
 from caudal.paper.study import (
     MASS_FACTORS,
@@ -79,11 +80,20 @@ def fig3(study: Study) -> Figure:
     a, b = fig.subplots(1, 2)
     a.plot(t["St_TE"], t["C_T"], "o-", label="C_T (caudal, inviscid)")
     a.plot(t["St_TE"], t["C_P"], "s-", label="C_P (caudal, inviscid)")
+    points = measured_points()
+    for name, marker, colour in (("C_T", "^", "C0"), ("C_P", "v", "C1")):
+        model, experiment = points[name]
+        a.plot(*model, "--", color=colour, lw=1, label=f"{name}, Anderson et al. model")
+        a.plot(*experiment, marker, color=colour, mfc="none",
+               label=f"{name}, Anderson et al. experiment")
     a.set_xlabel("St_TE [-]")
     a.set_ylabel("C_T, C_P [-]")
     a.set_title("(a) thrust and power coefficients")
     a.legend()
     b.plot(t["St_TE"], t["efficiency"], "o-", color="C2", label="efficiency (caudal)")
+    model, experiment = points["efficiency"]
+    b.plot(*model, "--", color="C2", lw=1, label="Anderson et al. model")
+    b.plot(*experiment, "^", color="C2", mfc="none", label="Anderson et al. experiment")
     b.set_xlabel("St_TE [-]")
     b.set_ylabel("efficiency eta = C_T / C_P [-]")
     b.set_ylim(0, 1)
@@ -301,13 +311,8 @@ def write_report(study: Study, claims: list[Claim], folder: Path,
               f"{_pct(float(np.nanmax(combined_savable(t))))}; the paper's law changes the "
               f"combined actuator energy by {_pct(float(np.nanmin(var)))} to "
               f"{_pct(float(np.nanmax(var)))}.", "",
-              "## Inviscid theory and experiment", "",
-              "No published digitisation of Anderson et al.'s (1998) measured C_T and C_P for "
-              "this case was found, so none is plotted (no number is typed from a figure). "
-              "The model is inviscid: it has no profile drag (so thrust and efficiency at low "
-              "St_TE are higher than measured), no leading-edge separation (the measured thrust "
-              "at large angles of attack and St_TE benefits from a leading-edge vortex that a "
-              "Kutta-only model cannot shed), and a two-dimensional wake.", ""]
+              ]
+    lines += experiment_section(t, study.drag)
     lines += _readings_section(study)
     lines += ["![where springs pay off](fig_readings.png)", ""]
     lines += savings_section(study.savings)
@@ -321,8 +326,8 @@ def write_report(study: Study, claims: list[Claim], folder: Path,
 
 def write_outputs(study: Study, out_dir: str | Path, numerics: dict[str, object],
                   wake_case: Case | None = None) -> list[Path]:
-    """sweep.csv, sweep.nc, fig3.png, fig4.png, fig_readings.png, fig_savings.png, wake.png,
-    wake.gif, report.md."""
+    """sweep.csv, sweep.nc, fig3.png, fig4.png, fig_readings.png, fig_savings.png,
+    fig_experiment.png, wake.png, wake.gif, report.md."""
     from caudal import plot
 
     folder = Path(out_dir)
@@ -334,6 +339,7 @@ def write_outputs(study: Study, out_dir: str | Path, numerics: dict[str, object]
                ("fig_readings", fig_readings(study))]
     if study.savings:
         figures.append(("fig_savings", fig_savings(study.savings)))
+    figures.append(("fig_experiment", fig_experiment(study.table, study.drag)))
     for name, fig in figures:
         _save(fig, folder / f"{name}.png")
         written.append(folder / f"{name}.png")

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from caudal.drive import SCHEMES, JointDesign, Motor, design_joint
+from caudal.drive import SCHEMES, JointDesign, Motor, actuator_load, design_joint
 from caudal.drive.schemes import best_drive
 from caudal.paper.readings import LoadHistory
 
@@ -74,8 +74,8 @@ def drive_savings(hist: LoadHistory, motors: Mapping[str, Motor] | None = None,
         rigid drive's battery energy per cycle [J] and the unbounded parallel optima.
     """
     motors = motors or {joint: example_motor(joint) for _, joint in JOINTS}
-    loads = {"lateral": (hist.heave, hist.inertial_force - hist.force_y),  # Eq. (20)
-             "rotational": (hist.pitch, hist.inertial_moment - hist.moment)}  # Eq. (21)
+    loads = {"lateral": (hist.heave, actuator_load(hist.inertial_force, hist.force_y)),
+             "rotational": (hist.pitch, actuator_load(hist.inertial_moment, hist.moment))}
     out: Savings = {}
     for dof, joint in JOINTS:
         x, f = loads[dof]

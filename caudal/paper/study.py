@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from caudal.case import Case, case_from_dict, default_case
+from caudal.paper.measured import drag_shift
 from caudal.paper.readings import LoadHistory, evaluate_readings, lateral_stiffness, mass_study
 from caudal.paper.savings import drive_savings
 
@@ -101,7 +102,8 @@ class Study:
     columns for phi = -90 deg at fewer St_TE; ``readings``: St_TE -> reading -> joint -> numbers;
     ``mass``: St_TE -> factor -> numbers; ``stiffness``: St_TE -> (k_hydro, m w^2, k_hydro of
     linear theory), the in-phase lateral stiffnesses [N/m per m]; ``savings``: St_TE -> the
-    series, parallel and battery savings of :func:`caudal.paper.savings.drive_savings`.
+    series, parallel and battery savings of :func:`caudal.paper.savings.drive_savings`;
+    ``drag``: St_TE -> (dC_T, dC_P) of profile drag (:func:`caudal.paper.measured.drag_shift`).
     """
 
     table: dict[str, np.ndarray]
@@ -110,6 +112,7 @@ class Study:
     mass: dict[float, dict[float, dict[str, float]]] = field(default_factory=dict)
     stiffness: dict[float, tuple[float, float, float]] = field(default_factory=dict)
     savings: dict[float, Any] = field(default_factory=dict)
+    drag: dict[float, tuple[float, float]] = field(default_factory=dict)
     wall_seconds: float = 0.0
     quick: bool = False
 
@@ -179,6 +182,7 @@ def post_process(results: Sequence[tuple[dict[str, object], dict[str, Any],
             continue
         hist = LoadHistory.from_columns(ts, float(s["period"]))
         study.savings[st] = drive_savings(hist, speed=float(s["case"]["fluid"]["speed"]))
+        study.drag[st] = drag_shift(ts, s)
         if not any(math.isclose(st, r) for r in reading_st):
             continue
         study.readings[st] = evaluate_readings(hist)

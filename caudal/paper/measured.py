@@ -1,0 +1,167 @@
+"""The study beside Anderson et al.'s (1998) measurements and model curve.
+
+The founding paper's case is Anderson et al.'s h* = 0.75, alpha_max = 15 deg, phase 90 deg
+foil, whose measured C_T, C_P and efficiency (and their nonlinear inviscid model) are packaged in
+``caudal/data/anderson1998`` (:mod:`caudal.experiment`, which also establishes that the data's
+abscissa is St_TE). The study's own inviscid runs give caudal's columns; a profile-drag column is
+a post-process of the same runs' motion (:func:`caudal.flow.drag.profile_drag` depends on the
+motion only, and the study's motion is prescribed), checked against a run with
+``physics.viscous_drag = true`` in the tests.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from caudal.experiment import KINEMATICS, ST_TE_RANGE, comparison_table, load_anderson
+
+FloatArray = np.ndarray
+QUANTITIES = ("C_T", "C_P", "efficiency")
+
+
+def drag_shift(columns: Mapping[str, Any], summary: Mapping[str, Any]) -> tuple[float, float]:
+    """Change of C_T and C_P [-] that profile drag makes, from one run's time series.
+
+    Parameters
+    ----------
+    columns : mapping
+        Time-series columns ``t, hdot, theta, thetadot`` of a prescribed run.
+    summary : mapping
+        Its ``summary.json`` (case and period).
+
+    Returns
+    -------
+    (dC_T, dC_P)
+        Mean drag force along +X over the last cycle per ``rho U^2 c / 2``, and the mean power
+        the drives spend against it per ``rho U^3 c / 2`` (trapezoid means).
+    """
+    from caudal.flow.drag import profile_drag
+
+    case = summary["case"]
+    fluid, foil = case["fluid"], case["foil"]
+    t = np.asarray(columns["t"], float)
+    keep = t >= t[-1] - float(summary["period"]) * (1 + 1e-9)
+    hdot = np.asarray(columns["hdot"], float)[keep]
+    theta = np.asarray(columns["theta"], float)[keep]
+    thetadot = np.asarray(columns["thetadot"], float)[keep]
+    u, rho, c = float(fluid["speed"]), float(fluid["density"]), float(foil["chord"])
+    drag = profile_drag(hdot, theta, thetadot, speed=u, density=rho,
+                        viscosity=float(fluid.get("viscosity", 1.0e-6)), chord=c,
+                        thickness=float(foil["thickness"]),
+                        pivot_distance=float(foil["pivot"]) * c)
+    tw = t[keep]
+    span = tw[-1] - tw[0]
+    mean_x = np.trapezoid(drag.force_x, tw) / span
+    power = -(drag.force_y * hdot + drag.moment * thetadot)  # what the drives pay against it
+    mean_p = np.trapezoid(power, tw) / span
+    q = 0.5 * rho * u**2 * c
+    return float(mean_x / q), float(mean_p / (q * u))
+
+
+def _results(table: Mapping[str, FloatArray],
+             drag: Mapping[float, tuple[float, float]]) -> dict[str, list[dict[str, float]]]:
+    """Per St_TE metrics of the study: inviscid, and with the profile drag added."""
+    sts = [float(s) for s in table["St_TE"]]
+    inviscid = [{q: float(table[q][i]) for q in QUANTITIES} for i in range(len(sts))]
+    rows = {"inviscid": inviscid}
+    # the table's St_TE is the simulated one (sorted), the drag is keyed by the case's nominal
+    # St_TE: both ascend together, so rows pair in order
+    if drag and len(drag) == len(sts):
+        with_drag = []
+        for row, key in zip(inviscid, sorted(drag), strict=True):
+            dct, dcp = drag[key]
+            ct, cp = row["C_T"] + dct, row["C_P"] + dcp
+            with_drag.append({"C_T": ct, "C_P": cp,
+                              "efficiency": ct / cp if ct > 0 and cp > 0 else float("nan")})
+        rows["+drag"] = with_drag
+    return rows
+
+
+def tables(table: Mapping[str, FloatArray],
+           drag: Mapping[float, tuple[float, float]]) -> dict[str, Any]:
+    """Comparison tables (:class:`caudal.experiment.ComparisonTable`) of C_T, C_P, efficiency."""
+    data = load_anderson()
+    results = _results(table, drag)
+    return {q: comparison_table(data, KINEMATICS[0], q, list(table["St_TE"]), results)
+            for q in QUANTITIES}
+
+
+def experiment_section(table: Mapping[str, FloatArray],
+                       drag: Mapping[float, tuple[float, float]]) -> list[str]:
+    """The report's section on the experiment (markdown lines)."""
+    from caudal.experiment import LABELS, linear_theory_mismatch
+
+    found = tables(table, drag)
+    labels = list(found["C_T"].columns)
+    lo, hi = ST_TE_RANGE
+    data, case = load_anderson(), KINEMATICS[0]
+    as_st_te, as_st = (linear_theory_mismatch(data, LABELS[case], case, reading)
+                       for reading in ("st_te", "st"))
+    lines = ["## Inviscid theory and experiment", "",
+             "Anderson et al. (1998) measured this foil (NACA 0012, Re = 40,000) and computed it "
+             "with the nonlinear inviscid method caudal implements; their digitised curves are "
+             "packaged with caudal (`caudal/data/anderson1998`). Their abscissa is St_TE: "
+             "Garrick's linear theory reproduces their `linear` curves of C_T and C_P within "
+             f"{100 * as_st_te:.1f} % (RMS of the log ratio) read that way, and "
+             f"{100 * as_st:.0f} % read as St on 2 h0 (docs/validation.md, section 7). The `+drag` "
+             "column adds quasi-steady profile drag (`physics.viscous_drag`) to the same runs. "
+             "Model and experiment are interpolated between digitised points (- outside them).",
+             "", "![experiment](fig_experiment.png)", "",
+             f"RMS relative difference over St_TE {lo}-{hi}:", "",
+             "| caudal | vs | " + " | ".join(QUANTITIES) + " |", "|---|---|---|---|---|"]
+    for label in labels:
+        for against in ("model", "experiment"):
+            cells = [found[q].rms_against_model(label) if against == "model"
+                     else found[q].rms_against_experiment(label) for q in QUANTITIES]
+            lines.append(f"| {label} | Anderson's {against} | "
+                         + " | ".join(f"{100 * v:.1f} %" for v in cells) + " |")
+    lines.append("")
+    for q in QUANTITIES:
+        lines += [f"**{q}**", "", found[q].markdown(), ""]
+    lines += ["The inviscid model has no profile drag (so its thrust and efficiency at low "
+              "St_TE are higher than measured) and no leading-edge separation (the measured "
+              "thrust at large angles of attack benefits from a leading-edge vortex that a "
+              "Kutta-only model cannot shed).", ""]
+    return lines
+
+
+def measured_points() -> dict[str, tuple[tuple[Any, Any], tuple[Any, Any]]]:
+    """``{quantity: ((St_TE, model), (St_TE, experiment))}`` of the paper's case."""
+    from caudal.experiment import LABELS, series_of
+
+    data = load_anderson()
+    out = {}
+    for q in QUANTITIES:
+        model = series_of(data, LABELS[KINEMATICS[0]], q, "model")
+        experiment = series_of(data, LABELS[KINEMATICS[0]], q, "experiment")
+        out[q] = ((model.st, model.value), (experiment.st, experiment.value))
+    return out
+
+
+def fig_experiment(table: Mapping[str, FloatArray],
+                   drag: Mapping[float, tuple[float, float]]) -> Any:
+    """C_T, C_P and efficiency against St_TE: caudal (inviscid, +drag), model, experiment."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    found = tables(table, drag)
+    fig = Figure(figsize=(12, 4), layout="constrained")
+    FigureCanvasAgg(fig)
+    points = measured_points()
+    for ax, q in zip(fig.subplots(1, 3), QUANTITIES, strict=True):
+        t = found[q]
+        for i, (label, values) in enumerate(t.columns.items()):
+            ax.plot(t.st_te, values, "-", color=f"C{i}", label=f"caudal, {label}")
+        model, experiment = points[q]
+        ax.plot(*model, "k--", label="Anderson et al., model")
+        ax.plot(*experiment, "ko", ms=4, label="Anderson et al., experiment")
+        ax.set_xlabel("St_TE [-]")
+        ax.set_ylabel(f"{q} [-]")
+        ax.grid(alpha=0.3)
+    fig.axes[0].legend(fontsize=8)
+    fig.suptitle("The paper's case beside Anderson et al. (1998): h* = 0.75, alpha_max = 15 deg, "
+                 "phase 90 deg")
+    return fig
