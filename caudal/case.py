@@ -994,6 +994,10 @@ def _lookup(dotted: str) -> tuple[str, str, Key]:
         from caudal.motorfile import lookup_motor_key
 
         return section, name, lookup_motor_key(dotted)
+    if section == "joints":  # joints.sway.KEY, joints.yaw.KEY (caudal.joints)
+        from caudal.joints import joint_key
+
+        return section, name, joint_key(dotted)
     if section not in SCHEMA:
         raise _unknown_section(section)
     if name not in SCHEMA[section]:

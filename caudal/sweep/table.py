@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from caudal import __version__
-from caudal.case import SCHEMA
+from caudal.case import key_of
 from caudal.errors import InputError
 from caudal.sweep.spec import Dim
 from caudal.sweep.store import Store
@@ -185,9 +185,10 @@ class SweepTable:
             if d.name not in d.keys:
                 coords[d.name] = xr.Variable((d.name,), np.arange(d.size), {"units": "1"})
             for key, column in zip(d.keys, d.values, strict=True):
-                section, _, name = key.partition(".")
-                spec = SCHEMA[section][name]
+                spec = key_of(key)  # [drive.*] and [joints.*] keys too
                 unit = "1" if spec.unit == "-" else spec.unit
+                if any(isinstance(v, str) for v in column):  # e.g. gear_ratio = "optimal"
+                    column = tuple(str(v) for v in column)
                 coords[key] = xr.Variable((d.name,), np.asarray(column),
                                           {"units": unit, "long_name": spec.doc})
         data: dict[str, Any] = {}
