@@ -1158,10 +1158,18 @@ def write_schema_markdown(path: str | Path) -> bool:
 
     Returns True if the file changed. ``make docs`` calls this for ``docs/case-file.md``.
     """
+    return write_between_markers(path, SCHEMA_BEGIN, SCHEMA_END, schema_markdown())
+
+
+def write_between_markers(path: str | Path, begin: str, end: str, body: str) -> bool:
+    """Replace the text between two marker lines of a Markdown file by ``body``.
+
+    Returns True if the file changed (generated tables in ``docs/``: ``make docs``).
+    """
     path = Path(path)
     text = path.read_text(encoding="utf-8")
-    start, end = text.index(SCHEMA_BEGIN) + len(SCHEMA_BEGIN), text.index(SCHEMA_END)
-    new = text[:start] + "\n\n" + schema_markdown() + "\n" + text[end:]
+    start, stop = text.index(begin) + len(begin), text.index(end)
+    new = text[:start] + "\n\n" + body + "\n" + text[stop:]
     if new != text:
         path.write_text(new, encoding="utf-8")
     return new != text

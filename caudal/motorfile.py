@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from caudal.case import Key, _coerce, _range, _show, _typename
+from caudal.case import Key, _coerce, _range, _show, _typename, write_between_markers
 from caudal.drive.motor import Motor
 from caudal.errors import CaseError
 
@@ -160,13 +160,7 @@ MOTOR_END = "<!-- motor-keys:end -->"
 
 def write_motor_markdown(path: str | Path) -> bool:
     """Replace the generated motor-key table of a Markdown file; True if it changed."""
-    path = Path(path)
-    text = path.read_text(encoding="utf-8")
-    start, end = text.index(MOTOR_BEGIN) + len(MOTOR_BEGIN), text.index(MOTOR_END)
-    new = text[:start] + "\n\n" + motor_keys_markdown() + "\n\n" + text[end:]
-    if new != text:
-        path.write_text(new, encoding="utf-8")
-    return new != text
+    return write_between_markers(path, MOTOR_BEGIN, MOTOR_END, motor_keys_markdown() + "\n")
 
 
 def motor_keys_markdown() -> str:
