@@ -39,24 +39,21 @@ def drag_shift(columns: Mapping[str, Any], summary: Mapping[str, Any]) -> tuple[
         the drives spend against it per ``rho U^3 c / 2`` (trapezoid means).
     """
     from caudal.flow.drag import profile_drag
+    from caudal.metrics import last_cycles
 
     case = summary["case"]
     fluid, foil = case["fluid"], case["foil"]
     t = np.asarray(columns["t"], float)
-    keep = t >= t[-1] - float(summary["period"]) * (1 + 1e-9)
-    hdot = np.asarray(columns["hdot"], float)[keep]
-    theta = np.asarray(columns["theta"], float)[keep]
-    thetadot = np.asarray(columns["thetadot"], float)[keep]
+    window = last_cycles(t, float(summary["period"]), 1)  # the metrics' own averaging window
+    hdot, theta, thetadot = (np.asarray(columns[k], float)
+                             for k in ("hdot", "theta", "thetadot"))
     u, rho, c = float(fluid["speed"]), float(fluid["density"]), float(foil["chord"])
     drag = profile_drag(hdot, theta, thetadot, speed=u, density=rho,
                         viscosity=float(fluid.get("viscosity", 1.0e-6)), chord=c,
                         thickness=float(foil["thickness"]),
                         pivot_distance=float(foil["pivot"]) * c)
-    tw = t[keep]
-    span = tw[-1] - tw[0]
-    mean_x = np.trapezoid(drag.force_x, tw) / span
-    power = -(drag.force_y * hdot + drag.moment * thetadot)  # what the drives pay against it
-    mean_p = np.trapezoid(power, tw) / span
+    mean_x = window.mean(drag.force_x)
+    mean_p = window.mean(-(drag.force_y * hdot + drag.moment * thetadot))  # drives pay it
     q = 0.5 * rho * u**2 * c
     return float(mean_x / q), float(mean_p / (q * u))
 
