@@ -14,12 +14,16 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $@
 
+# the kernels are compiled once before the parallel run, so that every test process loads the
+# same cached machine code (see caudal/warmup.py)
 test: setup
 	$(BIN)/ruff check caudal tests
 	$(BIN)/mypy
+	$(BIN)/python -m caudal.warmup
 	$(BIN)/python -m pytest -n 2
 
 test-fast: setup
+	$(BIN)/python -m caudal.warmup
 	$(BIN)/python -m pytest -m "not slow"
 
 run: setup

@@ -174,7 +174,9 @@ def test_readme_python_block_runs_and_prints_c_t(tmp_path) -> None:
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     c_t = float(re.search(r"C_T = ([-0-9.eE+]+)", proc.stdout).group(1))
-    assert c_t == pytest.approx(caudal.run(st_te=0.25).simulation.metrics["C_T"], rel=1e-12)
+    # another process: equal to the last bit when both load the same cached kernels (make test
+    # compiles them first, caudal/warmup.py), within the wake management's 1e-4 otherwise
+    assert c_t == pytest.approx(caudal.run(st_te=0.25).simulation.metrics["C_T"], rel=1e-3)
 
 
 EXAMPLES = ("python_api.py", "strouhal_scan.py", "motor_map.py")

@@ -1,6 +1,7 @@
 """Anderson et al. (1998)'s data and how caudal reads them (caudal/experiment.py)."""
 
 import csv
+import re
 from pathlib import Path
 
 import numpy as np
@@ -101,7 +102,23 @@ def test_caudal_follows_anderson_model_for_both_conditions_once_read_right() -> 
 def test_validation_page_holds_what_the_code_computes() -> None:
     # the "against measurement" section of docs/validation.md, recomputed (about 40 runs)
     page = (Path(ex.__file__).parents[1] / "docs" / "validation.md").read_text(encoding="utf-8")
-    assert ex.page_section(page) == ex.validation_section()
+    assert_same_page(ex.page_section(page), ex.validation_section())
+
+
+NUMBER = re.compile(r"[-+]?\d+\.?\d*(?:[eE][-+]?\d+)?")
+
+
+def assert_same_page(page: str, computed: str) -> None:
+    """The same text with the same numbers, each to one unit of its last printed digit.
+
+    A kernel freshly compiled in this process can round differently from the cached copy
+    that wrote the page, and a flipped far-wake merge moves the metrics by up to 1e-4
+    (caudal/warmup.py): a printed digit may then differ by one.
+    """
+    assert NUMBER.split(page) == NUMBER.split(computed), "the page's text differs"
+    for a, b in zip(NUMBER.findall(page), NUMBER.findall(computed), strict=True):
+        digits = len(a.split(".")[1].split("e")[0].split("E")[0]) if "." in a else 0
+        assert abs(float(a) - float(b)) <= 1.01 * 10.0**-digits, (a, b)
 
 
 def test_page_section_markers() -> None:

@@ -1,0 +1,43 @@
+"""Compile every numba kernel once into its on-disk cache: ``python -m caudal.warmup``.
+
+A kernel compiled in a process can round differently (at the level of 1e-16) from the same
+kernel loaded from numba's cache in another process. The flow itself is insensitive to that,
+but the far-wake management merges a pair of vortices when an error estimate falls below a
+threshold, and a decision that flips on the last bit moves C_T by up to about 1e-4 (the size of
+the management's own effect, docs/performance.md). So two processes, one of which compiled a
+kernel and one of which loaded it, can disagree in the fifth digit. ``make test`` runs this
+module first, so that every test process (and every sweep worker) loads the same cached machine
+code and results repeat to the last bit across processes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def warm_up() -> None:
+    """Run each compiled path once: a short case (direct sums, images, merging, Laurent
+    series), the tree code, the threaded direct sum and a coupled step."""
+    from caudal.case import case_from_dict
+    from caudal.errors import DivergenceError
+    from caudal.flow import kernels
+    from caudal.simulation import simulate
+
+    numerics = {"cycles": 3, "steps_per_cycle": 64, "average_cycles": 1}
+    simulate(case_from_dict({"numerics": numerics}))
+    try:  # only the compilation matters here, not whether so short a coupled run settles
+        simulate(case_from_dict({"numerics": numerics, "motion": {"frequency": 0.74},
+                                 "joints": {"yaw": {"mode": "free",
+                                                    "parallel_stiffness": 16.0}}}))
+    except DivergenceError:
+        pass
+    rng = np.random.default_rng(0)
+    z = np.asarray((rng.normal(size=2500) + 1j * rng.normal(size=2500)) * 3.0 + 3.0,
+                   dtype=np.complex128)
+    g = rng.normal(size=z.size)
+    kernels.wake_sums(z, g, 1.0, 0.02, method="tree")
+    kernels.wake_sums(z, g, 1.0, 0.02, method="direct", threads=2)
+
+
+if __name__ == "__main__":
+    warm_up()
