@@ -15,10 +15,10 @@ in battery energy:
   the battery less (a variable mechanism can hold a constant value), which ``schedule``
   records.
 
-So every scheme costs the battery no more than its special cases (rigid <= constant <= optimal,
-rigid <= parallel <= parallel_variable, series and parallel <= series_parallel <=
-series_parallel_variable, optimal and parallel_variable <= series_parallel_variable), as the
-tests assert.
+So every scheme costs the battery no more than its special cases, as the tests assert: in
+battery energy, optimal <= constant <= rigid, parallel_variable <= parallel <= rigid,
+series_parallel <= constant and parallel, and series_parallel_variable <= series_parallel,
+parallel_variable and optimal.
 """
 
 from __future__ import annotations
