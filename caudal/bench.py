@@ -252,7 +252,7 @@ def bench_design(repeats: int = 5) -> dict[str, Any]:
     from caudal.case import HarmonicMotion, default_case
     from caudal.drive import design_joint
     from caudal.metrics import last_cycles
-    from caudal.paper.savings import example_motor
+    from caudal.motorfile import example_motor
     from caudal.simulation import simulate
 
     case = default_case()

@@ -19,7 +19,8 @@ from caudal.drive.motor import Motor
 from caudal.errors import CaseError
 
 __all__ = ["MOTOR_KEYS", "JOINTS", "lookup_motor_key", "motor_from_dict", "motor_to_dict",
-           "load_motor_file", "drive_from_dict", "motor_keys_markdown", "write_motor_markdown"]
+           "load_motor_file", "drive_from_dict", "example_motor", "motor_keys_markdown",
+           "write_motor_markdown"]
 
 JOINTS = {"sway": "lateral", "yaw": "rotational"}
 """Drive table name -> joint (``dof``) of :func:`caudal.drive.design_joint`."""
@@ -161,6 +162,17 @@ MOTOR_END = "<!-- motor-keys:end -->"
 def write_motor_markdown(path: str | Path) -> bool:
     """Replace the generated motor-key table of a Markdown file; True if it changed."""
     return write_between_markers(path, MOTOR_BEGIN, MOTOR_END, motor_keys_markdown() + "\n")
+
+
+def example_motor(joint: str) -> Motor:
+    """The example motor of the ``"sway"`` or ``"yaw"`` joint: maxon RE 40 or RE 25 (the files
+    ``examples/motor_sway.toml`` and ``examples/motor_yaw.toml``, packaged with caudal)."""
+    from importlib import resources
+
+    if joint not in JOINTS:
+        raise ValueError(f"joint must be 'sway' or 'yaw', got {joint!r}")
+    text = resources.files("caudal.data").joinpath(f"motors/{joint}.toml").read_text()
+    return motor_from_dict(tomllib.loads(text), prefix=f"motors/{joint}.toml:")
 
 
 def motor_keys_markdown() -> str:

@@ -16,8 +16,8 @@ import time
 import numpy as np
 
 import caudal
+from caudal.motorfile import example_motor
 from caudal.motormap import motor_map
-from caudal.paper.savings import example_motor
 
 result = caudal.run(st_te=0.30, cycles=3, steps_per_cycle=96, average_cycles=2)
 assert result.lateral is not None

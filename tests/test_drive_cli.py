@@ -62,7 +62,7 @@ def test_spring_with_motor_prices_every_scheme(capsys, loads_csv: Path) -> None:
 
 
 def test_example_motors_are_valid_and_are_the_study_motors() -> None:
-    from caudal.paper.savings import example_motor
+    from caudal.motorfile import example_motor
 
     for joint in ("sway", "yaw"):
         motor = load_motor_file(EXAMPLES / f"motor_{joint}.toml")
@@ -185,8 +185,8 @@ def test_drive_keys_take_overrides_and_sweep_axes() -> None:
 
 def test_motor_map_is_a_post_process_with_clear_errors() -> None:
     from caudal.drive import design_joint
+    from caudal.motorfile import example_motor
     from caudal.motormap import motor_map
-    from caudal.paper.savings import example_motor
 
     t = np.linspace(0.0, 1.0, 129)
     x = 0.3 * np.cos(2 * np.pi * t)
@@ -206,3 +206,20 @@ def test_motor_map_is_a_post_process_with_clear_errors() -> None:
         motor_map(design, motor, {"colour": [1.0]})
     with pytest.raises(ValueError, match="span"):
         motor_map(design, motor, {"span": [-1.0]})
+
+
+def test_readme_drive_block_runs_after_the_first(tmp_path: Path) -> None:
+    import re
+    import subprocess
+    import sys
+
+    text = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    section = text.split("\n## Python\n", 1)[1].split("\n## ", 1)[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) >= 2 and "example_motor" in blocks[1]
+    proc = subprocess.run([sys.executable, "-c", blocks[0] + blocks[1]], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "BestDrive(scheme=" in proc.stdout and "basis='battery'" in proc.stdout
+    copper = float(proc.stdout.strip().splitlines()[-1])
+    assert copper > 0.0

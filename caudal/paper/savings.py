@@ -11,15 +11,14 @@ what the battery pays, next to the charged mechanical cost.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
-from importlib import resources
 from typing import Any
 
 import numpy as np
 
 from caudal.drive import SCHEMES, JointDesign, Motor, actuator_load, design_joint
 from caudal.drive.schemes import best_drive
+from caudal.motorfile import example_motor
 from caudal.paper.readings import LoadHistory
 
 JOINTS = (("lateral", "sway"), ("rotational", "yaw"))
@@ -30,14 +29,6 @@ SHOWN = ("constant", "optimal", "parallel", "parallel_variable", "series_paralle
 """Schemes in the report's table and figure (rigid saves 0; the paper's law is in Fig. 4)."""
 
 Savings = dict[str, dict[str, Any]]
-
-
-def example_motor(joint: str) -> Motor:
-    """The example motor of the ``"sway"`` or ``"yaw"`` joint (maxon RE 40 / RE 25)."""
-    from caudal.motorfile import motor_from_dict
-
-    text = resources.files("caudal.data").joinpath(f"motors/{joint}.toml").read_text()
-    return motor_from_dict(tomllib.loads(text), prefix=f"motors/{joint}.toml:")
 
 
 def _numbers(design: JointDesign) -> dict[str, Any]:
