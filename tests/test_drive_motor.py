@@ -17,6 +17,7 @@ from caudal.drive import (
     joint_motion,
     optimal_gear_ratio,
 )
+from caudal.drive.schemes import SPECIAL_CASES
 from caudal.drive.search import CycleGrid, optimise_constant
 
 PERIOD = 1.3
@@ -106,10 +107,7 @@ def test_battery_design_never_worse_than_special_cases() -> None:
     assert design.electrical is not None
     energy = {name: design.electrical[name].energy.energy for name in SCHEMES}
     tol = 1e-9 * energy["rigid"]
-    special = {"constant": ["rigid"], "parallel": ["rigid"], "optimal": ["constant"],
-               "parallel_variable": ["parallel"], "series_parallel": ["constant", "parallel"],
-               "series_parallel_variable": ["series_parallel", "parallel_variable", "optimal"]}
-    for name, cases in special.items():
+    for name, cases in SPECIAL_CASES.items():
         for case in cases:
             assert energy[name] <= energy[case] + tol, (name, case)
     assert design.best.basis == "battery"

@@ -15,6 +15,7 @@ from caudal.drive import (
     scheme_energy,
 )
 from caudal.drive.energy import foil_work, parallel_tuning_works
+from caudal.drive.schemes import SPECIAL_CASES
 
 PERIOD = 1.3
 OMEGA = 2 * np.pi / PERIOD
@@ -123,11 +124,16 @@ def test_every_scheme_at_least_as_good_as_its_special_cases(a: float,
     d = design_joint(t, x, f, stiffness_min=stiffness_min)
     cost = {name: d.scheme(name).cost for name in SCHEMES}
     tol = 1e-9 * cost["rigid"]
-    special = {"constant": ["rigid"], "optimal": ["constant"], "parallel": ["rigid"],
-               "parallel_variable": ["parallel"], "series_parallel": ["constant", "parallel"],
-               "series_parallel_variable": ["series_parallel", "optimal", "parallel_variable"]}
-    for name, cases in special.items():
+    for name, cases in SPECIAL_CASES.items():
         for case in cases:
             assert cost[name] <= cost[case] + tol, (name, case)
     assert d.best.scheme in SCHEMES and d.best.energy is None
     assert d.best.cost == pytest.approx(min(cost.values()), rel=1e-9)
+
+
+def test_special_cases_are_the_nested_families() -> None:
+    # the contract the two "never worse" tests loop over: each scheme's special cases
+    assert {k: set(v) for k, v in SPECIAL_CASES.items()} == {
+        "constant": {"rigid"}, "optimal": {"constant"}, "parallel": {"rigid"},
+        "parallel_variable": {"parallel"}, "series_parallel": {"constant", "parallel"},
+        "series_parallel_variable": {"series_parallel", "parallel_variable", "optimal"}}

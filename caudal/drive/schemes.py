@@ -46,6 +46,11 @@ FloatArray = NDArray[np.float64]
 SERIES_SCHEMES = ("rigid", "constant", "variable", "optimal")
 PARALLEL_SCHEMES = ("parallel", "parallel_variable", "series_parallel", "series_parallel_variable")
 SCHEMES = SERIES_SCHEMES + PARALLEL_SCHEMES
+SPECIAL_CASES = {"constant": ("rigid",), "optimal": ("constant",), "parallel": ("rigid",),
+                 "parallel_variable": ("parallel",), "series_parallel": ("constant", "parallel"),
+                 "series_parallel_variable": ("series_parallel", "parallel_variable", "optimal")}
+"""Scheme -> the schemes it holds as special cases, so that it never costs more than they do
+(with the default bounds; the paper's law, ``variable``, is a law and not an optimum)."""
 SIMPLER_FIRST = ("rigid", "constant", "parallel", "series_parallel", "variable", "optimal",
                  "parallel_variable", "series_parallel_variable")
 """Order in which ties are broken when picking the best drive: the simpler mechanism wins."""
@@ -210,9 +215,8 @@ def electrical_schemes(
         grid, motor, (k_span, c_span), start=(start.stiffness or 0.0, start.compliance or 0.0),
         start_ratio=start.energy.gear_ratio)
     efficiency = _drive_efficiency(energies["rigid"], rigid, motor)
-    fallback = {"variable": (), "optimal": ("constant",), "parallel_variable": ("parallel",),
-                "series_parallel_variable": ("series_parallel", "parallel_variable", "optimal")}
-    for name, specials in fallback.items():
+    for name in ("variable", "optimal", "parallel_variable", "series_parallel_variable"):
+        specials = SPECIAL_CASES.get(name, ())
         e = energies[name]
         tuning = float(np.sum(np.maximum(e.tuning_power * np.diff(grid.time), 0.0)))
         label = "law" if name == "variable" else "optimal"
