@@ -39,11 +39,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from caudal.flow.body import laurent_derivative
 from caudal.flow.geometry import outline
-from caudal.flow.kernels import point_sums_at
 from caudal.flow.pressure import SurfaceRecorder, pressure_loads
-from caudal.flow.solver import TWO_PI_I, FlowResult, Foil, Pose, vortex_velocity
+from caudal.flow.solver import FlowResult, Foil, Pose, trailing_edge_dw, vortex_velocity
 
 FloatArray = NDArray[np.float64]
 PRESSURE_SAMPLES = 4
@@ -135,13 +133,9 @@ def kutta_residual(foil: Foil, zeta: NDArray[np.complex128], gamma: FloatArray,
     pose : Pose
         Body pose (velocity [m/s] in body axes, yaw rate [rad/s]).
     """
-    body = foil.body
     zte = foil.cmap.zeta_trailing_edge
-    f = body.motion_coefficients(pose.velocity, pose.yaw_rate)
-    dw = complex(laurent_derivative(f, np.array([zte]))[0])
-    if zeta.size:
-        dw += complex(point_sums_at(np.array([zte]), zeta, gamma, body.radius)[0]) / TWO_PI_I
-    scale = abs(pose.velocity) * body.radius
+    dw = trailing_edge_dw(foil, zeta, gamma, pose)
+    scale = abs(pose.velocity) * foil.body.radius
     return float(abs(np.real(1j * zte * dw)) / scale)
 
 

@@ -179,13 +179,22 @@ def kutta_strength(foil: Foil, zeta: ComplexArray, gamma: FloatArray, pose: Pose
     """
     body = foil.body
     zte = foil.cmap.zeta_trailing_edge
-    f = body.motion_coefficients(pose.velocity, pose.yaw_rate)
-    a_term = complex(laurent_derivative(f, np.array([zte]))[0])
-    if zeta.size:
-        a_term += complex(point_sums_at(np.array([zte]), zeta, gamma, body.radius)[0]) / TWO_PI_I
+    a_term = trailing_edge_dw(foil, zeta, gamma, pose)
     img = body.radius**2 / np.conj(zeta_new)
     b_term = (1.0 / (zte - zeta_new) - 1.0 / (zte - img)) / TWO_PI_I
     return float(-np.real(1j * zte * a_term) / np.real(1j * zte * b_term))
+
+
+def trailing_edge_dw(foil: Foil, zeta: ComplexArray, gamma: FloatArray, pose: Pose) -> complex:
+    """``dW/dzeta`` [m/s] at the trailing edge of the circle plane, from the body's motion and
+    the wake (images included); the Kutta condition asks ``Re(i zeta_TE dW/dzeta) = 0``."""
+    body = foil.body
+    zte = foil.cmap.zeta_trailing_edge
+    f = body.motion_coefficients(pose.velocity, pose.yaw_rate)
+    dw = complex(laurent_derivative(f, np.array([zte]))[0])
+    if zeta.size:
+        dw += complex(point_sums_at(np.array([zte]), zeta, gamma, body.radius)[0]) / TWO_PI_I
+    return dw
 
 
 def trailing_edge_slip(foil: Foil, zeta: ComplexArray, gamma: FloatArray, pose: Pose) -> float:
