@@ -127,12 +127,28 @@ def _terminate_as_exit() -> Iterator[None]:
         return
     try:
         yield
-    except SystemExit as exc:
-        if exc.code == EXIT_TERMINATED:
+    except BaseException as exc:
+        if _terminated(exc):
             print("caudal: terminated; nothing written", file=sys.stderr)
+            raise SystemExit(EXIT_TERMINATED) from None
         raise
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def _terminated(exc: BaseException | None) -> bool:
+    """Whether ``exc`` is, or was caused by, the SIGTERM handler's ``SystemExit(143)``.
+
+    The handler runs between any two bytecodes; when that is inside a compiled extension (numba
+    loading a cached kernel, say) the extension reports the handler's exception as the cause of
+    its own (``SystemError ... returned a result with an exception set``).
+    """
+    seen = 0
+    while exc is not None and seen < 16:
+        if isinstance(exc, SystemExit) and exc.code == EXIT_TERMINATED:
+            return True
+        exc, seen = exc.__cause__ or exc.__context__, seen + 1
+    return False
 
 
 def _add_run(sub: Any) -> None:

@@ -165,3 +165,19 @@ def test_check_output_dir_refuses_symlinks_and_empty_names(tmp_path: Path) -> No
         io.check_output_dir(tmp_path / "link")
     with pytest.raises(InputError, match="empty"):
         io.check_output_dir("")
+
+
+def test_sigterm_inside_a_compiled_extension_still_exits_143(capsys) -> None:
+    # a signal handler firing inside an extension (numba loading a cached kernel) surfaces as
+    # "SystemError ... returned a result with an exception set" caused by its SystemExit(143)
+    from caudal.cli import EXIT_TERMINATED, _terminate_as_exit
+
+    with pytest.raises(SystemExit) as info, _terminate_as_exit():
+        try:
+            raise SystemExit(EXIT_TERMINATED)
+        except SystemExit as exc:
+            raise SystemError("returned a result with an exception set") from exc
+    assert info.value.code == EXIT_TERMINATED
+    assert "terminated; nothing written" in capsys.readouterr().err
+    with pytest.raises(SystemError), _terminate_as_exit():
+        raise SystemError("any other error is left alone")
