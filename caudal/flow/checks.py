@@ -122,6 +122,12 @@ class CheckRecorder:
         self._wanted = {c + d: c for c in self.centres for d in (-1, 0, 1)}
         self._outline = outline(self.foil.cmap, 64)
 
+    @property
+    def steps(self) -> tuple[int, ...]:
+        """The steps at which the recorder needs the flow (``observe_steps`` of
+        :func:`caudal.flow.solver.simulate_flow`): each centre and its two neighbours."""
+        return tuple(sorted(self._wanted))
+
     def __call__(self, step: int, pose: Pose, zeta: NDArray[np.complex128],
                  gamma: FloatArray, leading: NDArray[np.bool_]) -> None:
         centre = self._wanted.get(step)

@@ -286,6 +286,22 @@ def pose_at(state: MotionState, t: float, speed: float, pivot_x: float, i: int =
     return Pose(origin, rot, vel_inertial / rot, omega, pivot, pivot_vel)
 
 
+def pose_arrays(state: MotionState, time: FloatArray, speed: float, pivot_x: float,
+                origin: complex = 0j) -> tuple[ComplexArray, ComplexArray, ComplexArray,
+                                               FloatArray, ComplexArray, ComplexArray]:
+    """:func:`pose_at` at every time at once: the arrays of :class:`Pose`'s fields (origin,
+    rotation, body-axes velocity, yaw rate, pivot, pivot velocity), with the same operations
+    elementwise, so that ``pose_arrays(...)[k][i]`` equals the field of ``pose_at(state,
+    time[i], ..., i)`` to the last bit."""
+    omega = np.asarray(state.pitch_velocity, dtype=float)
+    rot = np.exp(1j * np.asarray(state.pitch, dtype=float))
+    pivot = origin + (speed * np.asarray(time, dtype=float) + 1j * state.heave)
+    pivot_vel = speed + 1j * np.asarray(state.heave_velocity, dtype=float)
+    body_origin = pivot - rot * pivot_x
+    vel_inertial = pivot_vel - 1j * omega * rot * pivot_x
+    return body_origin, rot, vel_inertial / rot, omega, pivot, pivot_vel
+
+
 def relative_pose(pose: Pose, onset: complex) -> Pose:
     """The same placement, with the velocities relative to a uniform flow ``onset`` [m/s]
     (inertial, complex) instead of to fluid at rest."""

@@ -22,14 +22,15 @@ impulse) are in :mod:`caudal.flow.march`, shared with the coupled scheme and the
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
+from caudal.flow import compiled
 from caudal.flow.geometry import outline
-from caudal.flow.kinematics import Motion, Pose, pose_at, to_inertial
+from caudal.flow.kinematics import Motion, MotionState, Pose, pose_arrays, pose_at, to_inertial
 from caudal.flow.leading_edge import lesp, shed_both
 from caudal.flow.march import (
     RELEASE_RULES,
@@ -119,7 +120,9 @@ which vortices the leading edge shed)."""
 def simulate_flow(foil: Foil, motion: Motion, settings: FlowSettings,
                   progress: Callable[[float], None] | None = None,
                   observer: Observer | None = None,
-                  stop: PeriodicStop | None = None) -> FlowResult:
+                  stop: PeriodicStop | None = None, *,
+                  observe_steps: Collection[int] | None = None,
+                  compiled_march: bool = True) -> FlowResult:
     """Simulate the foil's motion and wake; return the load histories.
 
     Parameters
@@ -137,6 +140,13 @@ def simulate_flow(foil: Foil, motion: Motion, settings: FlowSettings,
     stop : PeriodicStop, optional
         Ends the run at the end of the first cycle that is periodic
         (:mod:`caudal.flow.periodic`); the result then holds the steps run.
+    observe_steps : collection of int, optional
+        The steps at which ``observer`` needs the flow (e.g.
+        :attr:`caudal.flow.checks.CheckRecorder.steps`); None: every step.
+    compiled_march : bool
+        March in compiled code (:mod:`caudal.flow.compiled`) where it covers the foil and the
+        settings (:func:`caudal.flow.compiled.compilable`) and the observer is called at given
+        steps only; False: the Python march below, its readable twin, in every case.
 
     Returns
     -------
@@ -144,6 +154,12 @@ def simulate_flow(foil: Foil, motion: Motion, settings: FlowSettings,
     """
     if settings.release_rule not in RELEASE_RULES:
         raise ValueError(f"release_rule must be one of {RELEASE_RULES}")
+    if (compiled_march and compiled.compilable(foil, settings)
+            and (observer is None or observe_steps is not None)):
+        result = _simulate_compiled(foil, motion, settings, progress, observer,
+                                    observe_steps or (), stop)
+        if result is not None:
+            return result
     n = settings.n_steps
     time = settings.time_step * np.arange(n + 1, dtype=np.float64)
     state = motion.state(time)
@@ -225,3 +241,70 @@ def simulate_flow(foil: Foil, motion: Motion, settings: FlowSettings,
                       tuple(snaps), wake.hits, int(wake.gamma.size), wake.merged, suction[k],
                       *((leading[k], absorbed[k]) if settings.leading_edge is not None
                         else (None, None)))
+
+
+def _simulate_compiled(foil: Foil, motion: Motion, settings: FlowSettings,
+                       progress: Callable[[float], None] | None, observer: Observer | None,
+                       observe_steps: Collection[int],
+                       stop: PeriodicStop | None) -> FlowResult | None:
+    """:func:`simulate_flow` on the compiled march: the Python level runs only at the steps where
+    it has work (the observer's, snapshots, the periodic stop's cycle ends, progress); None when
+    the wake outgrows the direct sums (the caller then runs the Python march)."""
+    n = settings.n_steps
+    time = settings.time_step * np.arange(n + 1, dtype=np.float64)
+    state = motion.state(time)
+    poses = pose_arrays(state, time, settings.speed, foil.pivot_x, settings.origin)
+    march = compiled.new_state(n, settings.speed)
+    body = compiled.body_arrays(foil, settings)
+    observed = set(observe_steps) if observer is not None else set()
+    snap_steps = set(settings.snapshot_steps)
+    cycle_ends = set(range(0, n + 1, stop.steps_per_cycle)) if stop is not None else set()
+    ticks = set(range(0, n + 1, max(1, n // 20))) if progress is not None else set()
+    stops = sorted({i for i in observed | snap_steps | cycle_ends | ticks if 0 <= i <= n} | {n})
+    body_outline = outline(foil.cmap)
+    snaps: list[WakeSnapshot] = []
+    first, last = 0, n
+    for i in stops:
+        status = compiled.march_range(march, body, poses[:5], first, i)
+        if status == compiled.NEEDS_TREE:
+            return None
+        if status == compiled.DIVERGED:
+            bad = int(march.ints[4])
+            check_finite(bad, float(time[bad]), np.nan)
+        first = i + 1
+        count = march.count
+        if i in observed or i in snap_steps:
+            pose = Pose(complex(poses[0][i]), complex(poses[1][i]), complex(poses[2][i]),
+                        float(poses[3][i]), complex(poses[4][i]), complex(poses[5][i]))
+            if i in observed and observer is not None:
+                observer(i, pose, march.zeta[:count].copy(), march.gamma[:count].copy(),
+                         np.zeros(count, bool))
+            if i in snap_steps:
+                snaps.append(WakeSnapshot(float(time[i]), march.z[:count].copy(),
+                                          march.gamma[:count].copy(),
+                                          to_inertial(body_outline, pose)))
+        if i in cycle_ends and stop is not None and stop.done(
+                i, time, march.impulse, march.angular_impulse, poses[5],
+                state.heave_velocity, state.pitch_velocity):
+            last = i
+            break
+        if progress is not None:
+            progress(i / n if n else 1.0)
+    if last < n and progress is not None:
+        progress(1.0)
+    return _result(foil, state, time[:last + 1], poses[5], march, tuple(snaps), last)
+
+
+def _result(foil: Foil, state: MotionState, time: FloatArray, pivot_vel: ComplexArray,
+            march: compiled.MarchState, snaps: tuple[WakeSnapshot, ...], last: int) -> FlowResult:
+    """The :class:`FlowResult` of the compiled march's first ``last + 1`` steps."""
+    k = slice(0, last + 1)
+    p_hist, l_hist = march.impulse[k].copy(), march.angular_impulse[k].copy()
+    fx, fy, m = loads_from_impulse(time, p_hist, l_hist, pivot_vel[k])
+    arm = foil.pivot_x - float(np.real(foil.cmap.z(np.array([foil.cmap.zeta_trailing_edge]))[0]))
+    h, th = state.heave[k], state.pitch[k]
+    return FlowResult(time, h, state.heave_velocity[k], state.heave_acceleration[k],
+                      th, state.pitch_velocity[k], state.pitch_acceleration[k], fx, fy, m,
+                      h - arm * np.sin(th), p_hist, l_hist, march.shed[k].copy(), snaps,
+                      int(march.ints[1]), march.count, int(march.ints[2]),
+                      march.suction[k].copy(), None, None)

@@ -48,10 +48,24 @@ class MergeSettings:
 def _merge_pass(x: NDArray[np.float64], y: NDArray[np.float64], g: NDArray[np.float64],
                 px: float, py: float, dmin: float, limit: float
                 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], int]:
+    ox, oy, og, merged, _ = merge_pass_marked(x, y, g, px, py, dmin, limit)
+    return ox, oy, og, merged
+
+
+@numba.njit(cache=True)
+def merge_pass_marked(x: NDArray[np.float64], y: NDArray[np.float64], g: NDArray[np.float64],
+                      px: float, py: float, dmin: float, limit: float
+                      ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                 int, NDArray[np.int64]]:  # pragma: no cover - compiled
+    """One amalgamation pass over positions ``x``, ``y`` [m] and circulations ``g``
+    [m^2/s] (shedding order) about the pivot ``px``, ``py`` [m]: the merged wake, how many
+    were absorbed and, for each vortex of the merged wake, the index of the first of the pair it
+    replaces (-1 for a vortex kept as it was)."""
     n = x.size
     ox = np.empty(n)
     oy = np.empty(n)
     og = np.empty(n)
+    starts = np.empty(n, np.int64)
     m = 0
     j = 0
     merged = 0
@@ -68,6 +82,7 @@ def _merge_pass(x: NDArray[np.float64], y: NDArray[np.float64], g: NDArray[np.fl
                     ox[m] = (g[j] * x[j] + g[j + 1] * x[j + 1]) / gs
                     oy[m] = (g[j] * y[j] + g[j + 1] * y[j + 1]) / gs
                     og[m] = gs
+                    starts[m] = j
                     m += 1
                     j += 2
                     merged += 1
@@ -75,9 +90,10 @@ def _merge_pass(x: NDArray[np.float64], y: NDArray[np.float64], g: NDArray[np.fl
         ox[m] = x[j]
         oy[m] = y[j]
         og[m] = g[j]
+        starts[m] = -1
         m += 1
         j += 1
-    return ox[:m], oy[:m], og[:m], merged
+    return ox[:m], oy[:m], og[:m], merged, starts[:m]
 
 
 def merge_wake(z: NDArray[np.complex128], gamma: NDArray[np.float64], pose: Pose, chord: float,

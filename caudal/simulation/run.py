@@ -147,7 +147,8 @@ def _flow_of(case: Case, progress: Callable[[float], None] | None
                                           recorder)
     else:
         flow = last_cycle(simulate_flow(foil, inputs.motion, settings, progress,
-                                        observer=recorder, stop=inputs.stop), case)
+                                        observer=recorder, stop=inputs.stop,
+                                        observe_steps=recorder.steps), case)
     checks = check_flow(case, flow, recorder).as_dict()
     if case.physics.viscous_drag:  # added after the checks, which concern the inviscid flow
         flow = with_profile_drag(flow, drag_loads(case, flow.heave_velocity, flow.pitch,
