@@ -3,7 +3,8 @@
     import caudal
     result = caudal.run(st_te=0.25, cycles=3)   # a case from keywords, simulated
     result.C_T, result.C_T.unit                 # a metric and its unit ("1": a pure number)
-    result.timeseries["Y"].attrs["units"]       # "N/m"
+    result.timeseries["Y"].attrs["units"]       # "N/m" (per metre: a 2-D section)
+    caudal.run(span=0.3, cycles=3).thrust.unit  # "N": a fin's loads are the whole fin's
 
 :func:`make_case` validates a case exactly as a case file is validated (``docs/case-file.md``);
 :func:`run` simulates it (:func:`caudal.simulation.simulate`) and wraps the outcome in a
@@ -193,24 +194,27 @@ class Value(float):
     @property
     def long_name(self) -> str:
         """Description of the quantity, with the paper's equation."""
-        from caudal.quantities import long_name
+        from caudal.quantities import long_name, unit
 
-        return long_name(self.name)
+        return long_name(self.name, whole_fin=self.unit != unit(self.name))
 
     def __repr__(self) -> str:
         unit = "" if self.unit in ("", "1") else f" {self.unit}"
         return f"{self.name} = {float(self)!r}{unit}"
 
 
-def _value(name: str, number: Any) -> Value:
+def _value(name: str, number: Any, whole_fin: bool) -> Value:
+    """``number`` as a :class:`Value` with the unit of ``name`` in a run whose loads are the
+    whole fin's (``whole_fin``) or per metre of span (:func:`caudal.quantities.unit`)."""
     from caudal.quantities import unit
 
-    return Value(float("nan") if number is None else float(number), name, unit(name))
+    return Value(float("nan") if number is None else float(number), name,
+                 unit(name, whole_fin))
 
 
-def _typed(metrics: Metrics) -> Metrics:
+def _typed(metrics: Metrics, whole_fin: bool) -> Metrics:
     """The same metrics, each a :class:`Value` that carries its unit."""
-    return type(metrics)(**{name: _value(name, number)
+    return type(metrics)(**{name: _value(name, number, whole_fin)
                             for name, number in metrics.as_dict().items()})
 
 
@@ -241,14 +245,14 @@ class Result:
     @cached_property
     def metrics(self) -> Metrics:
         """The metrics (harmonic motion or impulsive start), each a :class:`Value`."""
-        return _typed(self.simulation.metrics)
+        return _typed(self.simulation.metrics, self.simulation.whole_fin)
 
     def __getattr__(self, name: str) -> Value:
         if name.startswith("_") or name == "simulation":
             raise AttributeError(name)
         raw = self.simulation.metrics.as_dict()
         if name in raw:
-            return _value(name, raw[name])
+            return _value(name, raw[name], self.simulation.whole_fin)
         raise AttributeError(f"{type(self).__name__} has no attribute or metric {name!r}; "
                              f"metrics: {', '.join(raw)}")
 
@@ -256,6 +260,89 @@ class Result:
     def case(self) -> Case:
         """The resolved case."""
         return self.simulation.case
+
+    @property
+    def whole_fin(self) -> bool:
+        """Whether the loads, powers and energies are the whole fin's (a case with a span) or
+        per metre of span (2-D); every unit of the result follows it."""
+        return self.simulation.whole_fin
+
+    @cached_property
+    def _robot(self) -> dict[str, Any]:
+        """The summary's speed, body drag and battery table (computed once)."""
+        s = self.simulation.summary()
+        return {"speed": s["speed"], "body_drag": s.get("body_drag"),
+                **{f"battery.{k}": v for k, v in s.get("battery", {}).items()}}
+
+    def _robot_value(self, name: str) -> Value | None:
+        number = self._robot.get(name)
+        return None if number is None else _value(name, number, self.whole_fin)
+
+    @property
+    def speed(self) -> Value:
+        """Forward speed [m/s]: the prescribed one, or the self-propelled speed when searched."""
+        value = self._robot_value("speed")
+        assert value is not None
+        return value
+
+    @property
+    def body_drag(self) -> Value | None:
+        """Drag of the robot's body at :attr:`speed` [N]; None without a body's drag."""
+        return self._robot_value("body_drag")
+
+    @property
+    def battery_power(self) -> Value | None:
+        """Battery power [W]: both joints at their recommended drive and the hotel power; None
+        without a battery table (``[drive.*]`` motors)."""
+        return self._robot_value("battery.power")
+
+    @property
+    def sway_battery_power(self) -> Value | None:
+        """Battery power of the sway joint at its recommended drive [W]; None without one."""
+        return self._robot_value("battery.sway_power")
+
+    @property
+    def yaw_battery_power(self) -> Value | None:
+        """Battery power of the yaw joint at its recommended drive [W]; None without one."""
+        return self._robot_value("battery.yaw_power")
+
+    @property
+    def hotel_power(self) -> Value | None:
+        """Electrical power drawn whatever the fin does [W]; None without a battery table."""
+        return self._robot_value("battery.hotel_power")
+
+    @property
+    def energy_per_metre(self) -> Value | None:
+        """Battery energy per metre travelled [J/m]; None without a battery table."""
+        return self._robot_value("battery.energy_per_metre")
+
+    @property
+    def cost_of_transport(self) -> Value | None:
+        """Battery power / (mass g speed) [-]; None without a battery table or a mass."""
+        return self._robot_value("battery.cost_of_transport")
+
+    @property
+    def range(self) -> Value | None:
+        """Distance on a full battery [km]; None without a battery capacity."""
+        return self._robot_value("battery.range")
+
+    @property
+    def endurance(self) -> Value | None:
+        """Time on a full battery [h]; None without a battery capacity."""
+        return self._robot_value("battery.endurance")
+
+    @property
+    def thrust_per_power(self) -> Value | None:
+        """The whole fin's mean thrust per battery power [N/W]; None without a battery table."""
+        return self._robot_value("battery.thrust_per_power")
+
+    @property
+    def self_propulsion(self) -> dict[str, Value]:
+        """The self-propulsion search (speed, thrust, drag, residual, runs, bracket) with units;
+        empty unless ``robot.self_propelled``."""
+        return {k: _value(f"self_propulsion.{k}", v, self.whole_fin)
+                for k, v in self.simulation.self_propulsion.items()
+                if isinstance(v, int | float) and not isinstance(v, bool)}
 
     @property
     def lateral(self) -> JointDesign | None:
@@ -317,7 +404,7 @@ class Result:
 
         sim = self.simulation
         if kind == "forces":
-            return plot.plot_forces(sim.flow, case=sim.case)
+            return plot.plot_forces(sim.flow, case=sim.case, whole_fin=sim.whole_fin)
         if kind == "actuator_power" and sim.lateral is not None and sim.rotational is not None:
             return plot.plot_actuator_power(sim)
         if kind == "wake" and sim.flow.snapshots:

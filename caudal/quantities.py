@@ -49,6 +49,8 @@ __all__ = [
     "flatten",
     "PER_SPAN",
     "whole_fin_unit",
+    "whole_fin_of",
+    "units_for",
 ]
 
 JOINTS = ("lateral", "rotational")
@@ -460,6 +462,26 @@ for _name, _unit, _text in (
         ("self_propulsion.bracket_low", "m/s", "slower end of the bracket of the search"),
         ("self_propulsion.bracket_high", "m/s", "faster end of the bracket of the search")):
     register(_name, _unit, _text)
+
+
+register("whole_fin", "1", "1 if the run's loads, powers and energies are the whole fin's "
+         "(a case with foil.span), 0 if per metre of span (a 2-D section)")
+
+
+def whole_fin_of(summary: Mapping[str, Any]) -> bool:
+    """Whether a summary's loads are the whole fin's: its ``whole_fin`` entry, which the result
+    sets once (:attr:`caudal.simulation.CaseResult.whole_fin`); a summary written before that
+    entry existed is a fin's when it has an ``aspect_ratio``. Every reader of a summary (the
+    ``units`` table, the printout, ``design.md``, ``caudal compare``) decides here."""
+    if "whole_fin" in summary:
+        return bool(summary["whole_fin"])
+    return "aspect_ratio" in summary
+
+
+def units_for(names: Iterable[str], whole_fin: bool) -> dict[str, str]:
+    """``{name: unit}`` of a run whose loads are the whole fin's (``whole_fin``) or per metre
+    of span (KeyError on the first unknown name)."""
+    return {name: unit(name, whole_fin) for name in names}
 
 
 def whole_fin_unit(name: str, unit_of_name: str) -> str:

@@ -14,6 +14,7 @@ from typing import Any
 from caudal.design.search import Evaluation
 from caudal.design.spec import Design, Objective, resolve_output
 from caudal.files import atomic_write_text
+from caudal.quantities import unit, whole_fin_of
 
 __all__ = ["write_evaluations", "objective_text", "design_markdown", "write_front",
            "drive_lines", "SENSITIVITY"]
@@ -51,6 +52,12 @@ def write_evaluations(design: Design, evaluations: Sequence[Evaluation], path: P
     return atomic_write_text(path, buf.getvalue())
 
 
+def _unit_text(name: str, whole_fin: bool = False) -> str:
+    """The registry's unit of ``name`` for running text: "" for a pure number."""
+    text = unit(name, whole_fin)
+    return "" if text in ("1", "") else text
+
+
 def _g(value: Any, digits: int = 4) -> str:
     if isinstance(value, bool) or not isinstance(value, int | float):
         return str(value)
@@ -76,13 +83,15 @@ def drive_lines(result: Any) -> list[str]:
             priced = design.electrical[best.scheme]
             springs = []
             if priced.stiffness:
-                springs.append(f"parallel stiffness {priced.stiffness:.4g}")
+                springs.append(f"parallel stiffness {priced.stiffness:.4g} "
+                               f"{unit(f'{name}.electrical.stiffness')}")
             if priced.compliance:
-                springs.append(f"series compliance {priced.compliance:.4g}")
+                springs.append(f"series compliance {priced.compliance:.4g} "
+                               f"{unit(f'{name}.electrical.compliance')}")
             if springs:
                 text += " (" + ", ".join(springs) + ", per metre of span)"
-            text += (f", gear ratio {_g(best.gear_ratio)}, battery power "
-                     f"{best.energy / design.period:.4g} W")
+            text += (f", gear ratio {_g(best.gear_ratio)} {_unit_text(f'{name}.best.gear_ratio')}"
+                     f", battery power {best.energy / design.period:.4g} {unit('best.power')}")
         lines.append(text + ".")
     return lines
 
@@ -128,17 +137,18 @@ def design_markdown(design: Design, best: Evaluation, result: Any, evaluations: 
              *drive_lines(result)]
     sp = s.get("self_propulsion")
     if sp:
-        lines.append(f"- **Speed**: {_g(sp['speed'])} m/s, where the fin's thrust "
-                     f"{_g(sp['thrust'])} N equals the body's drag (self-propelled).")
+        lines.append(f"- **Speed**: {_g(sp['speed'])} {unit('speed')}, where the fin's thrust "
+                     f"{_g(sp['thrust'])} {unit('self_propulsion.thrust')} equals the body's "
+                     "drag (self-propelled).")
     else:
-        lines.append(f"- **Speed**: {_g(s.get('speed'))} m/s (prescribed); the fin's thrust "
-                     f"{_g(s.get('thrust'))} N.")
+        lines.append(f"- **Speed**: {_g(s.get('speed'))} {unit('speed')} (prescribed); the "
+                     f"thrust {_g(s.get('thrust'))} {unit('thrust', whole_fin_of(s))}.")
     bat = s.get("battery")
     if bat:
-        parts = [f"battery power {_g(bat['power'])} W"]
-        parts += [f"{_g(bat[k])}{u} {w}" for k, u, w in (
-            ("energy_per_metre", " J", "per metre"), ("range", " km", "range"),
-            ("endurance", " h", "endurance"), ("cost_of_transport", "", "cost of transport"))
+        parts = [f"battery power {_g(bat['power'])} {unit('battery.power')}"]
+        parts += [f"{w} {_g(bat[k])} {_unit_text(f'battery.{k}')}".rstrip() for k, w in (
+            ("energy_per_metre", "energy per metre travelled"), ("range", "range"),
+            ("endurance", "endurance"), ("cost_of_transport", "cost of transport"))
             if k in bat]
         lines.append("- **Battery**: " + ", ".join(parts) + ".")
     lines += ["", f"**Objective** {objective.name}: {_g(confirmed)} at full numerics "

@@ -209,9 +209,9 @@ def units_table(summary: Mapping[str, Any], **files: Mapping[str, tuple[Any, str
         If a scalar or a column has no entry in :mod:`caudal.quantities`, or a column's unit
         disagrees with the registry: every output name is registered, none is guessed.
     """
-    from caudal.quantities import flatten, unit
+    from caudal.quantities import flatten, unit, whole_fin_of
 
-    whole_fin = "aspect_ratio" in summary  # a fin with a span: its loads are the whole fin's
+    whole_fin = whole_fin_of(summary)
     scalars: dict[str, str] = {}
     for name, value in flatten(summary).items():
         if value is None or isinstance(value, bool | int | float):

@@ -10,7 +10,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from caudal.quantities import quantity
+from caudal.quantities import quantity, unit, whole_fin_of
 
 __all__ = ["run_lines", "battery_lines"]
 
@@ -26,14 +26,17 @@ def _fin_line(summary: Mapping[str, Any]) -> str | None:
     thrust, power = summary.get("thrust"), summary.get("power")
     if not (_number(thrust) and _number(power)):
         return None
-    if "aspect_ratio" in summary:
+    whole = whole_fin_of(summary)
+    t_unit, p_unit = unit("thrust", whole), unit("power", whole)
+    if whole:
         span = summary.get("span", {})
-        return (f"whole fin (span {span.get('span', math.nan):.4g} m, aspect ratio "
-                f"{summary['aspect_ratio']:.3g}): thrust {thrust:.4g} N, power to the water "
-                f"{power:.4g} W ({summary['thrust_per_span']:.4g} N/m, "
-                f"{summary['power_per_span']:.4g} W/m per metre of span)")
+        return (f"whole fin (span {span.get('span', math.nan):.4g} {unit('span.span')}, aspect "
+                f"ratio {summary['aspect_ratio']:.3g}): thrust {thrust:.4g} {t_unit}, power to "
+                f"the water {power:.4g} {p_unit} ({summary['thrust_per_span']:.4g} "
+                f"{unit('thrust_per_span')}, {summary['power_per_span']:.4g} "
+                f"{unit('power_per_span')} per metre of span)")
     return (f"2-D section, per metre of span (no tip losses; give foil.span for a fin): thrust "
-            f"{thrust:.4g} N/m, power to the water {power:.4g} W/m")
+            f"{thrust:.4g} {t_unit}, power to the water {power:.4g} {p_unit}")
 
 
 def battery_lines(table: Mapping[str, Any]) -> list[str]:
@@ -52,9 +55,10 @@ def run_lines(summary: Mapping[str, Any]) -> list[str]:
     lines = [line for line in (_fin_line(summary),) if line]
     sp = summary.get("self_propulsion")
     if sp:
-        lines.append(f"self-propelled speed {sp['speed']:.4g} m/s: thrust {sp['thrust']:.4g} N "
-                     f"= body drag {sp['drag']:.4g} N (residual {100 * sp['residual']:+.2f} %, "
-                     f"{sp['runs']} runs)")
+        u = {n: unit(f"self_propulsion.{n}") for n in ("speed", "thrust", "drag")}
+        lines.append(f"self-propelled speed {sp['speed']:.4g} {u['speed']}: thrust "
+                     f"{sp['thrust']:.4g} {u['thrust']} = body drag {sp['drag']:.4g} "
+                     f"{u['drag']} (residual {100 * sp['residual']:+.2f} %, {sp['runs']} runs)")
     if summary.get("battery"):
         lines += battery_lines(summary["battery"])
     return lines

@@ -207,7 +207,8 @@ def write_plots(result: Any, folder: str | Path, *, animation: bool = True) -> l
 
     folder = Path(folder)
     written = []
-    fig = plots.plot_forces(result.flow, case=result.case)
+    fig = plots.plot_forces(result.flow, case=result.case,
+                            whole_fin=getattr(result, "whole_fin", False))
     fig.savefig(folder / "forces.png", dpi=120)
     written.append(folder / "forces.png")
     if any(getattr(result, joint, None) is not None for joint in ("lateral", "rotational")):
@@ -327,6 +328,7 @@ def plot_run(folder: str | Path) -> dict[str, Figure]:
     from caudal.config.load import load_case
     from caudal.output.columns import read_csv_columns
     from caudal.plots import JointPower, actuator_power_figure, case_title, plot_forces
+    from caudal.quantities import whole_fin_of
 
     folder = Path(folder)
     missing = [n for n in ("summary.json", "case.toml", "timeseries.csv")
@@ -336,8 +338,8 @@ def plot_run(folder: str | Path) -> dict[str, Figure]:
     case = load_case(folder / "case.toml")
     series = read_csv_columns(folder / "timeseries.csv")
     flow = _FlowColumns(*(series[n][0] for n in ("t", "h", "theta", "X", "Y", "M")))
-    figures = {"forces.png": plot_forces(flow, case=case)}
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    figures = {"forces.png": plot_forces(flow, case=case, whole_fin=whole_fin_of(summary))}
     if (folder / "cycle.csv").is_file() and "period" in summary:
         cycle = read_csv_columns(folder / "cycle.csv")
         joints = [JointPower.from_files(j, cycle, summary[j], float(summary["period"]))

@@ -27,7 +27,8 @@ __all__ = ["plot_forces", "plot_wake", "animate_wake", "plot_actuator_power", "J
            "saving_text", "actuator_power_figure", "merged_vortices"]
 
 
-def plot_forces(flow: Any, *, case: Any = None, title: str | None = None) -> Figure:
+def plot_forces(flow: Any, *, case: Any = None, title: str | None = None,
+                whole_fin: bool = False) -> Figure:
     """Force, moment and motion histories.
 
     Parameters
@@ -39,6 +40,9 @@ def plot_forces(flow: Any, *, case: Any = None, title: str | None = None) -> Fig
         Its parameters go into the title.
     title : str, optional
         Overrides the title.
+    whole_fin : bool
+        Whether the loads are the whole fin's [N, N m] (a result with a span) or per metre of
+        span [N/m, N m/m]; the labels' units follow (:func:`caudal.quantities.unit`).
 
     Returns
     -------
@@ -52,11 +56,11 @@ def plot_forces(flow: Any, *, case: Any = None, title: str | None = None) -> Fig
     ax_f, ax_m, ax_h = fig.subplots(3, 1, sharex=True)
     ax_f.plot(t, np.asarray(flow.force_x), label="X (thrust > 0)")
     ax_f.plot(t, np.asarray(flow.force_y), label="Y (lateral)")
-    ax_f.set_ylabel(f"force on foil [{unit('X')}]")
+    ax_f.set_ylabel(f"force on foil [{unit('X', whole_fin)}]")
     ax_f.axhline(0.0, color="0.6", lw=0.6)
     ax_f.legend(loc="upper right", fontsize="small")
     ax_m.plot(t, np.asarray(flow.moment), color="C2", label="M about pivot (CCW > 0)")
-    ax_m.set_ylabel(f"moment [{unit('M')}]")
+    ax_m.set_ylabel(f"moment [{unit('M', whole_fin)}]")
     ax_m.axhline(0.0, color="0.6", lw=0.6)
     ax_m.legend(loc="upper right", fontsize="small")
     ax_h.plot(t, np.asarray(flow.heave), color="C3", label="h")
@@ -394,7 +398,7 @@ def _draw_joint_power(ax: Axes, curves: JointPower) -> None:
         ax.plot(curves.phase, power, label=label, **style)
     ax.axhline(0.0, color="0.6", linewidth=0.8)
     ax.set_xlabel("t / T [-]")
-    ax.set_ylabel(f"drive power [{unit('P_al_rigid')}]")
+    ax.set_ylabel(f"drive power [{unit(f'{curves.joint}_rigid_power')}]")
     c_unit = unit(f"{curves.joint}.compliance_opt")
     ax.set_title(f"{_JOINT_NAME[curves.joint]}\nC_op = {curves.compliance_opt:.3g} {c_unit} "
                  f"({'feasible' if curves.feasible else 'infeasible: no positive spring'})",

@@ -21,7 +21,7 @@ from caudal.drive import JointDesign, actuator_load
 from caudal.drive.motor import motor_signals
 from caudal.flow.kinematics import HarmonicMotion
 from caudal.flow.solver import FlowResult
-from caudal.quantities import whole_fin_unit
+from caudal.quantities import unit as registered_unit
 from caudal.simulation.metrics import Metrics
 from caudal.simulation.robot import battery, body_drag
 from caudal.simulation.span import FinRun
@@ -84,8 +84,15 @@ class CaseResult:
         """Whether the loads are the whole fin's (a case with a span)."""
         return self.fin is not None
 
-    def _unit(self, name: str, unit: str) -> str:
-        return whole_fin_unit(name, unit) if self.whole_fin else unit
+    def unit(self, name: str) -> str:
+        """The unit of output ``name`` in this result: the registry's
+        (:mod:`caudal.quantities`), of the whole fin where :attr:`whole_fin`."""
+        return registered_unit(name, self.whole_fin)
+
+    def _columns(self, columns: dict[str, NDArray[np.float64]]
+                 ) -> dict[str, tuple[NDArray[np.float64], str]]:
+        """Named arrays with their units from the registry."""
+        return {name: (values, self.unit(name)) for name, values in columns.items()}
 
     @property
     def actuator_force(self) -> NDArray[np.float64]:
@@ -99,7 +106,8 @@ class CaseResult:
 
     def summary(self) -> dict[str, Any]:
         """JSON-able summary: version, resolved case, derived motion, metrics, spring designs."""
-        out: dict[str, Any] = {"version": __version__, "case": self.case.to_dict()}
+        out: dict[str, Any] = {"version": __version__, "case": self.case.to_dict(),
+                               "whole_fin": self.whole_fin}
         m = self.case.motion
         if isinstance(m, HarmonicMotion):
             out.update(frequency_hz=m.frequency, theta0_deg=math.degrees(m.theta0),
@@ -169,22 +177,17 @@ class CaseResult:
         f = self.flow
         fa, ma = self.actuator_force, self.actuator_moment
         columns = {
-            "t": (f.time, "s"), "h": (f.heave, "m"), "theta": (f.pitch, "rad"),
-            "X": (f.force_x, "N/m"), "Y": (f.force_y, "N/m"), "M": (f.moment, "N m/m"),
-            "hdot": (f.heave_velocity, "m/s"), "thetadot": (f.pitch_velocity, "rad/s"),
-            "te_y": (f.te_y, "m"), "shed_gamma": (f.shed_gamma, "m^2/s"),
-            **({"lesp": (f.lesp, "1")} if f.lesp is not None else {}),
-            **({"leading_gamma": (f.leading_gamma, "m^2/s")}
-               if f.leading_gamma is not None else {}),
-            "F_i": (self.inertial_force, "N/m"), "M_i": (self.inertial_moment, "N m/m"),
-            "F_a": (fa, "N/m"), "M_a": (ma, "N m/m"),
-            "P_al_rigid": (fa * f.heave_velocity, "W/m"),
-            "P_ar_rigid": (ma * f.pitch_velocity, "W/m"),
+            "t": f.time, "h": f.heave, "theta": f.pitch, "X": f.force_x, "Y": f.force_y,
+            "M": f.moment, "hdot": f.heave_velocity, "thetadot": f.pitch_velocity,
+            "te_y": f.te_y, "shed_gamma": f.shed_gamma,
+            **({"lesp": f.lesp} if f.lesp is not None else {}),
+            **({"leading_gamma": f.leading_gamma} if f.leading_gamma is not None else {}),
+            "F_i": self.inertial_force, "M_i": self.inertial_moment, "F_a": fa, "M_a": ma,
+            "P_al_rigid": fa * f.heave_velocity, "P_ar_rigid": ma * f.pitch_velocity,
             **self._constant_spring_columns(),
             **self._motor_columns(),
         }
-        return {name: (values, self._unit(name, unit))
-                for name, (values, unit) in columns.items()}
+        return self._columns(columns)
 
     def spanwise(self) -> dict[str, tuple[NDArray[np.float64], str]]:
         """The lifting-line strips' histories, (time, station) arrays per unit span: bound
@@ -192,15 +195,15 @@ class CaseResult:
         strips = self.fin.strips if self.fin is not None else None
         if strips is None:
             return {}
-        return {"span_circulation": (strips.circulation, "m^2/s"),
-                "span_onset": (strips.onset, "m/s"), "span_X": (strips.force_x, "N/m"),
-                "span_Y": (strips.force_y, "N/m"), "span_M": (strips.moment, "N m/m")}
+        return self._columns({"span_circulation": strips.circulation,
+                              "span_onset": strips.onset, "span_X": strips.force_x,
+                              "span_Y": strips.force_y, "span_M": strips.moment})
 
-    def _motor_columns(self) -> dict[str, tuple[NDArray[np.float64], str]]:
+    def _motor_columns(self) -> dict[str, NDArray[np.float64]]:
         """Current, voltage and battery power of each joint's motor driving it rigidly, at the
         rigid drive's gear ratio (joints with a ``[drive.*]`` table only)."""
         f = self.flow
-        out: dict[str, tuple[NDArray[np.float64], str]] = {}
+        out: dict[str, NDArray[np.float64]] = {}
         for design, v, a, load, side in (
                 (self.lateral, f.heave_velocity, f.heave_acceleration, self.actuator_force, "l"),
                 (self.rotational, f.pitch_velocity, f.pitch_acceleration, self.actuator_moment,
@@ -209,25 +212,24 @@ class CaseResult:
                 continue
             ratio = design.electrical["rigid"].energy.gear_ratio
             sig = motor_signals(v, a, load, design.motor, ratio)
-            out.update({f"I_a{side}_rigid": (sig.current, "A"),
-                        f"V_a{side}_rigid": (sig.voltage, "V"),
-                        f"P_b{side}_rigid": (sig.battery_power, "W")})
+            out.update({f"I_a{side}_rigid": sig.current, f"V_a{side}_rigid": sig.voltage,
+                        f"P_b{side}_rigid": sig.battery_power})
         return out
 
-    def _constant_spring_columns(self) -> dict[str, tuple[NDArray[np.float64], str]]:
+    def _constant_spring_columns(self) -> dict[str, NDArray[np.float64]]:
         """Actuator positions and power with the best constant spring of each moving joint."""
         f = self.flow
-        out: dict[str, tuple[NDArray[np.float64], str]] = {}
+        out: dict[str, NDArray[np.float64]] = {}
         per_metre = 1.0 / (self.fin.planform.span if self.fin is not None else 1.0)
-        for design, x, load, name, unit in (
-                (self.lateral, f.heave, self.actuator_force, "h_a", "m"),
-                (self.rotational, f.pitch, self.actuator_moment, "theta_a", "rad")):
+        for design, x, load, name in ((self.lateral, f.heave, self.actuator_force, "h_a"),
+                                      (self.rotational, f.pitch, self.actuator_moment,
+                                       "theta_a")):
             if design is None:
                 continue
             xa = x + design.compliance_constant * load * per_metre  # Eqs. (18)-(19)
-            out[name] = (xa, unit)
+            out[name] = xa
             power = load * np.gradient(xa, f.time, edge_order=2)  # Eq. (28)
-            out[f"P_{'al' if name == 'h_a' else 'ar'}_constant"] = (power, "W/m")
+            out[f"P_{'al' if name == 'h_a' else 'ar'}_constant"] = power
         return out
 
     def cycle_signals(self) -> dict[str, tuple[NDArray[np.float64], str]]:
@@ -239,25 +241,23 @@ class CaseResult:
         first = self.lateral or self.rotational
         if first is None:
             return {}
-        cols: dict[str, tuple[NDArray[np.float64], str]] = {
-            "t": (first.time_mid - first.time[0], "s")}
-        for design, joint, cunit in ((self.lateral, "lateral", "m/(N/m)"),
-                                     (self.rotational, "rotational", "rad/(N m/m)")):
+        cols: dict[str, NDArray[np.float64]] = {"t": first.time_mid - first.time[0]}
+        for design, joint in ((self.lateral, "lateral"), (self.rotational, "rotational")):
             if design is None:
                 continue
             load_mid = 0.5 * (design.load[1:] + design.load[:-1])
-            cols[f"{joint}_load"] = (load_mid, "N/m" if joint == "lateral" else "N m/m")
+            cols[f"{joint}_load"] = load_mid
             for scheme in ("rigid", "constant", "variable", "optimal"):
                 e = design.scheme(scheme)
-                cols[f"{joint}_{scheme}_power"] = (e.actuator_power, "W/m")
+                cols[f"{joint}_{scheme}_power"] = e.actuator_power
                 if scheme in ("variable", "optimal") and \
                         e.tuning_power.size == e.actuator_power.size:
-                    cols[f"{joint}_{scheme}_tuning_power"] = (e.tuning_power, "W/m")
+                    cols[f"{joint}_{scheme}_tuning_power"] = e.tuning_power
                 if e.deflection.size == design.load.size:
                     d_mid = 0.5 * (e.deflection[1:] + e.deflection[:-1])
                     with np.errstate(divide="ignore", invalid="ignore"):
-                        cols[f"{joint}_{scheme}_compliance"] = (d_mid / load_mid, cunit)
-        return cols
+                        cols[f"{joint}_{scheme}_compliance"] = d_mid / load_mid
+        return self._columns(cols)
 
 
 def design_summary(design: JointDesign) -> dict[str, Any]:

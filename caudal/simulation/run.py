@@ -165,7 +165,27 @@ def _span_note(case: Case, fin: FinRun | None) -> str:
            if fin.model == "lifting_line" else "2-D strips side by side, no tip losses")
     return (f"whole fin: span {pf.span:.4g} m, {pf.shape} planform, aspect ratio "
             f"{pf.aspect_ratio:.3g} ({how}); loads, powers and energies are the whole fin's, "
-            "the spring designs per metre of span")
+            "the spring designs per metre of span" + _low_aspect_text(case, fin))
+
+
+LOW_ASPECT_RATIO = 3.0
+"""Below this aspect ratio the lifting line's two rules for where the 3-D correction is taken
+bracket the 3-D panels rather than agree with them (docs/validation.md, section 8.4)."""
+
+
+def _low_aspect_text(case: Case, fin: FinRun) -> str:
+    """The bracket of a lifting-line fin below :data:`LOW_ASPECT_RATIO`; "" otherwise."""
+    ar = fin.planform.aspect_ratio
+    if fin.model != "lifting_line" or ar >= LOW_ASPECT_RATIO:
+        return ""
+    rule = case.physics.span_control
+    end = ("the upper estimate of the thrust; physics.span_control = \"three_quarter\" gives "
+           "the lower one" if rule != "three_quarter" else
+           "the lower estimate of the thrust; the default physics.span_control = \"line\" "
+           "gives the upper one")
+    return (f". Aspect ratio {ar:.3g} < {LOW_ASPECT_RATIO:g}: the lifting line's 3-D "
+            f"correction is not small here, and this run (span_control = \"{rule}\") is {end}; "
+            "the 3-D panels lie between the two (docs/validation.md, section 8.4)")
 
 
 def _designs(case: Case, flow: FlowResult, inertial: tuple[FloatArray, FloatArray],
