@@ -56,3 +56,26 @@ def test_battery_script_answers_in_ten_lines(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     for joint in ("sway", "yaw"):
         assert f"{joint}:" in proc.stdout and " W" in proc.stdout
+
+
+def test_the_page_names_only_what_exists_and_covers_the_design_and_sweeps() -> None:
+    """Every heading of docs/api.md (``caudal.x.y`` and ``Class.member``) resolves to an object
+    the package has; caudal.design's and caudal.sweep's public entry points are on it."""
+    import importlib
+
+    headings = re.findall(r"^#{3,4} `([^`(]+)", PAGE, flags=re.M)
+    current = None
+    for name in headings:
+        if name.startswith("caudal."):
+            module, _, attr = name.rpartition(".")
+            current = getattr(importlib.import_module(module), attr)
+        else:
+            assert current is not None and hasattr(current, name.partition(".")[2]), name
+    names = {n for n in headings if n.startswith("caudal.")}
+    for module in ("caudal.design", "caudal.sweep"):
+        exported = importlib.import_module(module).__all__
+        wanted = {f"{module}.{n}" for n in exported
+                  if n in ("load_design", "run_design", "Design", "Evaluation", "run_sweep",
+                           "load_sweep", "run_cases", "load_table", "SweepTable")}
+        assert wanted and wanted <= names, sorted(wanted - names)
+    assert "Result.range" in headings and "Result.battery_power" in headings

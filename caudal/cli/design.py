@@ -27,7 +27,7 @@ def _executor(args: argparse.Namespace) -> Any:
 
 def _design(args: argparse.Namespace) -> int:
     from caudal.design import load_design, run_design
-    from caudal.design.search import Evaluation
+    from caudal.design.findings import failure_lines
 
     design = load_design(args.design)
     out = Path(args.out) if args.out else Path("results") / args.design.stem
@@ -36,18 +36,16 @@ def _design(args: argparse.Namespace) -> int:
 
         raise InputError(f"--trials = {args.trials}: must be >= 2")
     names = ", ".join(o.name for o in design.objectives)
-    quiet = args.no_progress
-
-    def report(ev: Evaluation) -> None:
-        if quiet:
-            return
-        shown = ", ".join(f"{x:.4g}" for x in ev.objectives) if ev.objectives else ev.error
-        mark = "feasible" if ev.feasible else ("failed" if ev.status != "ok" else "infeasible")
-        print(f"  {ev.phase} {ev.number + 1}: {names} = {shown} ({mark})", file=sys.stderr)
-
+    total = design.search.trials if args.trials is None else args.trials
+    progress = None if args.no_progress else DesignProgress(total, names)
     outcome = run_design(design, out, jobs=args.jobs, executor=_executor(args),
-                         trials=args.trials, report=report)
+                         trials=args.trials,
+                         report=progress.report if progress else None)
+    if progress is not None:
+        progress.close()
     n = len(outcome.evaluations)
+    for line in failure_lines(outcome.evaluations, markdown=False):
+        print(line)
     if outcome.best is not None:
         value = outcome.confirmed[0]
         where = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
@@ -61,6 +59,52 @@ def _design(args: argparse.Namespace) -> int:
               f"evaluations.csv ({n} evaluations, {len(outcome.front)} on the front, "
               f"{outcome.wall_seconds:.0f} s)")
     return EXIT_OK
+
+
+class DesignProgress:
+    """Progress of a search: a bar on a terminal, a plain line per evaluation otherwise; with
+    the search's total and the time left (estimated from the mean time per evaluation). The
+    polish, the confirmation and the sensitivity runs come after the total, counted on."""
+
+    def __init__(self, total: int, names: str, stream: Any = None) -> None:
+        import time
+
+        self.total, self.names, self.done = total, names, 0
+        self.stream = sys.stderr if stream is None else stream
+        self.start = time.perf_counter()
+        self.bar: Any = None
+        if getattr(self.stream, "isatty", lambda: False)():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, file=self.stream, unit="evaluation", leave=True)
+
+    def eta(self) -> str:
+        """``12 s elapsed, about 40 s left`` (the left part only within the search)."""
+        import time
+
+        elapsed = time.perf_counter() - self.start
+        text = f"{elapsed:.0f} s elapsed"
+        if 0 < self.done < self.total:
+            text += f", about {elapsed / self.done * (self.total - self.done):.0f} s left"
+        return text
+
+    def report(self, ev: Any) -> None:
+        """One finished evaluation (:class:`caudal.design.Evaluation`)."""
+        self.done += ev.phase == "search"
+        shown = ", ".join(f"{x:.4g}" for x in ev.objectives) if ev.objectives else ev.error
+        mark = "feasible" if ev.feasible else ("failed" if ev.status != "ok" else "infeasible")
+        if self.bar is not None:
+            if ev.phase == "search":
+                self.bar.update(1)
+            self.bar.set_postfix_str(f"{ev.phase}: {self.names} = {shown} ({mark})"[:60])
+            return
+        count = f"{self.done}/{self.total}" if ev.phase == "search" else f"{ev.number + 1}"
+        print(f"  {ev.phase} {count}: {self.names} = {shown} ({mark}); {self.eta()}",
+              file=self.stream, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def add_design(sub: Any) -> None:

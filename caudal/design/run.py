@@ -19,6 +19,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from caudal.design.findings import (
+    choice_lines,
+    confirmed_lines,
+    failure_lines,
+    flatness,
+    flatness_lines,
+)
 from caudal.design.report import (
     SENSITIVITY,
     design_markdown,
@@ -84,16 +91,49 @@ def _with_objectives(design: Design, folder: Path, summary_path: Path) -> float:
     return value
 
 
+CONFIRMED = 3
+"""Candidates of a one-objective search run again at full numerics; the best of them is the
+design (the search's numerics rank designs less finely than the differences between them)."""
+
+
+def _candidates(design: Design, evaluations: list[Evaluation]) -> list[Evaluation]:
+    """The :data:`CONFIRMED` best feasible evaluations at distinct design points."""
+    sign = 1.0 if design.objectives[0].maximize else -1.0
+    ranked = sorted((ev for ev in evaluations if ev.feasible),
+                    key=lambda ev: -sign * ev.objectives[0])
+    out: list[Evaluation] = []
+    for ev in ranked:
+        if all(ev.values != c.values for c in out):
+            out.append(ev)
+        if len(out) == CONFIRMED:
+            break
+    return out
+
+
+def _confirm(design: Design, folder: Path, evaluations: list[Evaluation],
+             options: dict[str, Any]) -> tuple[Evaluation, list[tuple[Evaluation, Evaluation]]]:
+    """The design: the best of the candidates at full numerics, and every (search, confirmed)
+    pair."""
+    candidates = _candidates(design, evaluations)
+    if not candidates:
+        raise NoFeasibleDesignError(f"no feasible design among {len(evaluations)} evaluations "
+                                    f"(see {folder / 'evaluations.csv'}); widen the variables' "
+                                    "bounds or relax the constraints")
+    full = evaluate(design, [c.values for c in candidates], folder / "confirm", "confirm", 0,
+                    search_numerics=False, **options)
+    pairs = list(zip(candidates, full, strict=True))
+    chosen = best([f for _, f in pairs], design.objectives[0])
+    if chosen is None:  # none holds at full numerics: the search's best, reported as such
+        return candidates[0], pairs
+    return next(c for c, f in pairs if f is chosen), pairs
+
+
 def _single(design: Design, folder: Path, evaluations: list[Evaluation],
             options: dict[str, Any]) -> tuple[Evaluation, float]:
     from caudal.output.runfolder import write_run
     from caudal.simulation import simulate
 
-    found = best(evaluations, design.objectives[0])
-    if found is None:
-        raise NoFeasibleDesignError(f"no feasible design among {len(evaluations)} evaluations "
-                                    f"(see {folder / 'evaluations.csv'}); widen the variables' "
-                                    "bounds or relax the constraints")
+    found, pairs = _confirm(design, folder, evaluations, options)
     result = simulate(base_case(design, found.values, search_numerics=False))
     write_run(result, folder / "best")
     confirmed = _with_objectives(design, folder, folder / "best" / "summary.json")
@@ -102,9 +142,31 @@ def _single(design: Design, folder: Path, evaluations: list[Evaluation],
                     **options) if points else []
     table: dict[str, tuple[Evaluation | None, Evaluation | None]] = {
         key: (runs[2 * i], runs[2 * i + 1]) for i, key in enumerate(keys)}
-    atomic_write_text(folder / "design.md", design_markdown(
-        design, found, result, len(evaluations), table, confirmed))
+    text = design_markdown(design, found, result, len(evaluations), table, confirmed)
+    extra = [*confirmed_lines(design, pairs, found), *flatness_lines(
+        design, flatness(design, evaluations)), *choice_lines(design, evaluations),
+        *failure_lines(evaluations)]
+    atomic_write_text(folder / "design.md", _before_files(text, extra))
+    _figure(design, evaluations, folder)
     return found, confirmed
+
+
+def _before_files(text: str, extra: list[str]) -> str:
+    """design.md with ``extra`` sections before its closing list of files."""
+    head, sep, tail = text.rpartition("\nFiles: ")
+    body = "\n".join(extra)
+    return f"{head}\n\n{body}{sep}{tail}" if sep else f"{text}\n{body}\n"
+
+
+def _figure(design: Design, evaluations: list[Evaluation], folder: Path) -> Path:
+    """design.png: every evaluation's objective in order, and against each variable."""
+    from caudal.files import atomic_path
+    from caudal.plots.design import evaluations_figure
+
+    fig = evaluations_figure(design, evaluations)
+    with atomic_path(folder / "design.png") as tmp:
+        fig.savefig(tmp, dpi=110)
+    return folder / "design.png"
 
 
 def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
@@ -119,6 +181,7 @@ def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
         atomic_write_text(folder / "pareto" / f"point_{i:02d}.toml",
                           base_case(design, p.values, search_numerics=False).to_toml())
     write_front(design, points, full, evaluations, folder)
+    _figure(design, evaluations, folder)
     lines = ["# The design: the Pareto front of " + " and ".join(
         objective_text(o) for o in design.objectives), "",
         f"{len(evaluations)} evaluations; {len(points)} non-dominated feasible points "
@@ -133,7 +196,7 @@ def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
         lines.append(f"| {i} | " + " | ".join(cells) + " |")
     lines += ["", "Read the front from one end to the other: every point is the best of one "
               "objective for its value of the other; between neighbours, what one gains the "
-              "other pays.", ""]
+              "other pays.", "", *failure_lines(evaluations)]
     atomic_write_text(folder / "design.md", "\n".join(lines))
     return points, [f.objectives[0] if f.objectives else math.nan for f in full]
 

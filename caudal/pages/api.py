@@ -31,6 +31,15 @@ PAGE: tuple[tuple[str, tuple[str, ...]], ...] = (
         "caudal.drive.read_joint_csv", "caudal.config.motors.example_motor",
         "caudal.config.motors.load_motor_file", "caudal.drive.Motor", "caudal.drive.BestDrive",
         "caudal.drive.ElectricalDesign", "caudal.drive.ElectricalEnergy")),
+    ("Sweeps: many cases through a resumable store", (
+        "caudal.sweep.load_sweep", "caudal.sweep.parse_sweep", "caudal.sweep.Sweep",
+        "caudal.sweep.run_sweep", "caudal.sweep.run_cases", "caudal.sweep.load_table",
+        "caudal.sweep.SweepTable", "caudal.sweep.Record", "caudal.sweep.write_table",
+        "caudal.sweep.LocalPool", "caudal.sweep.DaskCluster", "caudal.sweep.DaskScheduler")),
+    ("Design search (`caudal design`)", (
+        "caudal.design.load_design", "caudal.design.parse_design", "caudal.design.Design",
+        "caudal.design.run_design", "caudal.design.DesignOutcome", "caudal.design.Evaluation",
+        "caudal.design.front", "caudal.design.resolve_output")),
     ("Lower-level steps", ("caudal.load_case", "caudal.simulate")),
 )
 """Sections of the page and the objects each documents, in order, by the dotted path they are

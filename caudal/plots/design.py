@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from caudal.plots.common import figure
 
-__all__ = ["pareto_figure"]
+__all__ = ["pareto_figure", "evaluations_figure"]
 
 
 def pareto_figure(objectives: Sequence[Any], feasible: Sequence[Sequence[float]],
@@ -38,4 +38,57 @@ def pareto_figure(objectives: Sequence[Any], feasible: Sequence[Sequence[float]]
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("caudal design: the best trade-offs found", fontsize=10)
+    return fig
+
+
+def evaluations_figure(design: Any, evaluations: Sequence[Any]) -> Figure:
+    """The first objective of every evaluation in order (feasible filled, infeasible open,
+    failed as crosses on the axis), and, for one objective, the objective against each
+    variable (numbers; a categorical variable by choice)."""
+    from caudal.quantities import quantity
+
+    objective = design.objectives[0]
+    try:
+        label = f"{objective.name} [{quantity(objective.name).unit}]"
+    except KeyError:
+        label = objective.name
+    panels = 1 + (len(design.variables) if len(design.objectives) == 1 else 0)
+    fig = figure(4.2 * min(panels, 3), 3.6 * ((panels + 2) // 3))
+    axes = np.atleast_1d(fig.subplots((panels + 2) // 3, min(panels, 3))).ravel()
+    ok = [ev for ev in evaluations if ev.status == "ok" and ev.objectives]
+    feasible = [ev for ev in ok if ev.feasible]
+    infeasible = [ev for ev in ok if not ev.feasible]
+    failed = [ev for ev in evaluations if ev.status != "ok"]
+    ax = axes[0]
+    for group, style, name in ((feasible, {"ls": "", "marker": "o", "color": "C0"},
+                                "feasible"),
+                               (infeasible, {"ls": "", "marker": "o", "mfc": "none",
+                                             "color": "C1"}, "infeasible")):
+        if group:
+            ax.plot([ev.number + 1 for ev in group], [ev.objectives[0] for ev in group],
+                    ms=4, label=name, **style)
+    if failed:
+        bottom = min((ev.objectives[0] for ev in ok), default=0.0)
+        ax.plot([ev.number + 1 for ev in failed], [bottom] * len(failed), "x", color="C3",
+                label=f"failed ({len(failed)})")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel(label)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    for ax, v in zip(axes[1:panels], design.variables, strict=False):
+        for group, face in ((feasible, "C0"), (infeasible, "none")):
+            xs = [ev.values.get(v.key) for ev in group]
+            if v.choices:
+                xs = [list(v.choices).index(x) if x in v.choices else np.nan for x in xs]
+            ax.plot(xs, [ev.objectives[0] for ev in group], "o", ms=4, mfc=face, color="C0"
+                    if face != "none" else "C1")
+        if v.choices:
+            ax.set_xticks(range(len(v.choices)), [str(c) for c in v.choices])
+        ax.set_xlabel(v.key)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    for ax in axes[panels:]:
+        ax.set_visible(False)
+    fig.suptitle(f"caudal design: {'maximise' if objective.maximize else 'minimise'} "
+                 f"{objective.name}, {len(evaluations)} evaluations", fontsize=10)
     return fig
