@@ -37,6 +37,7 @@ from caudal.cli.common import (
     Parser,
     one_line,
 )
+from caudal.cli.compare import add_compare
 from caudal.cli.design import add_design
 from caudal.cli.plot import add_plot
 from caudal.cli.run import add_run
@@ -61,6 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_reproduce(sub)
     add_sweep(sub)
     add_design(sub)
+    add_compare(sub)
     add_plot(sub)
     add_bench(sub)
     # Further subcommands (reproduce, sweep, bench, plot) register here the same way:
