@@ -163,3 +163,12 @@ def test_robot_outputs_are_typed_attributes(runs: dict) -> None:
     assert result.speed.unit == "m/s"
     plain = caudal.run(cycles=3, average_cycles=1, steps_per_cycle=32)
     assert plain.range is None and plain.battery_power is None  # no battery: no range
+
+
+@pytest.mark.parametrize(("span", "noted"), [(0.2, True), (0.4, False)])
+def test_a_fin_below_aspect_ratio_3_is_noted_with_the_bracket(span: float, noted: bool) -> None:
+    """AR 2 (span 0.2 m, chord 0.1 m) gets the note naming the lower estimate; AR 4 does not."""
+    result = caudal.run(span=span, **FAST)
+    text = " ".join(result.notes)
+    assert result.summary()["aspect_ratio"] == pytest.approx(span / 0.1)
+    assert ('span_control = "three_quarter" gives the lower one' in text) is noted
