@@ -315,15 +315,15 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
                         f"{show(foil.taper) if foil.taper is not None else 'absent'})")
     model = physics.finite_span or "lifting_line"
     if model == "lifting_line":
-        for flag, why in ((physics.leading_edge_shedding, "physics.leading_edge_shedding"),
-                          (bool(joints), "free [joints.*]")):
-            if flag:
-                raise CaseError("physics.finite_span", f'"lifting_line" is not available with '
-                                f'{why} yet; use "strip" (2-D sections, no tip losses) or '
-                                "remove it")
+        if physics.leading_edge_shedding:
+            raise CaseError("physics.finite_span", '"lifting_line" is not available with '
+                            'physics.leading_edge_shedding yet; use "strip" (2-D sections, no '
+                            "tip losses) or remove it")
     elif foil.planform != "rectangular":
-        raise CaseError("physics.finite_span", '"strip" (the 2-D section times the span) takes '
-                        f'foil.planform = "rectangular", not {show(foil.planform)}')
+        raise CaseError("physics.finite_span", '"strip" is the root section\'s 2-D loads times '
+                        "the span, which is the fin only when every section has the root "
+                        'chord: it takes foil.planform = "rectangular", not '
+                        f'{show(foil.planform)}; use "lifting_line" (free joints included)')
     return replace(physics, finite_span=model)
 
 

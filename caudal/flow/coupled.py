@@ -414,17 +414,24 @@ _EXTRAPOLATION = {2: (2.0, -1.0), 3: (3.0, -3.0, 1.0), 4: (4.0, -6.0, 4.0, -1.0)
 
 
 def _added_mass(mr: _March, theta: float) -> FloatArray:
+    """:func:`added_mass_matrix` of the marching's foil at yaw ``theta``."""
+    return added_mass_matrix(mr.added, mr.foil.pivot_x, theta)
+
+
+def added_mass_matrix(added: list[list[float]], pivot_x: float, theta: float) -> FloatArray:
     """d(P_Y, L_p)/d(hdot, thetadot): the exact added-mass matrix in the joint coordinates.
 
-    From the conformal map's generalised added-mass matrix (body axes, body-frame origin),
-    ``P = e^{i theta} rho (A q)_{x,y}``, ``L_p = rho (A q)_Omega + Im(conj(Z_o - Z_p) P)`` with
-    ``dq/dhdot = (sin theta, cos theta, 0)`` and ``dq/dthetadot = (0, -x_p, 1)`` [kg/m, ...].
+    From the conformal map's generalised added-mass matrix ``added`` (rho times it, body axes,
+    body-frame origin, as rows), ``P = e^{i theta} rho (A q)_{x,y}``,
+    ``L_p = rho (A q)_Omega + Im(conj(Z_o - Z_p) P)`` with ``dq/dhdot = (sin theta, cos theta,
+    0)`` and ``dq/dthetadot = (0, -x_p, 1)``; ``pivot_x`` [m] is the pivot's body-frame
+    abscissa, ``theta`` [rad] the yaw [kg/m, ...].
     """
     rot = complex(math.cos(theta), math.sin(theta))
-    arm = -rot * mr.foil.pivot_x
+    arm = -rot * pivot_x
     out = np.empty((2, 2))
-    for k, dq in enumerate(((rot.imag, rot.real, 0.0), (0.0, -mr.foil.pivot_x, 1.0))):
-        pm = [row[0] * dq[0] + row[1] * dq[1] + row[2] * dq[2] for row in mr.added]
+    for k, dq in enumerate(((rot.imag, rot.real, 0.0), (0.0, -pivot_x, 1.0))):
+        pm = [row[0] * dq[0] + row[1] * dq[1] + row[2] * dq[2] for row in added]
         p = rot * complex(pm[0], pm[1])
         out[0, k] = p.imag
         out[1, k] = pm[2] + (arm.conjugate() * p).imag
@@ -686,11 +693,12 @@ SETTLE_FLOOR = (0.01, 0.01)
 """Amplitude floors of :func:`cycle_change` for sway [chords] and yaw [rad]."""
 
 
-def check_settled(result: CoupledResult, coupled: CoupledSettings, period: float, chord: float,
-                  tolerance: float = SETTLE_TOLERANCE) -> dict[str, float]:
+def check_settled(result: CoupledResult | FlowResult, coupled: CoupledSettings, period: float,
+                  chord: float, tolerance: float = SETTLE_TOLERANCE) -> dict[str, float]:
     """Cycle-to-cycle change of each free coordinate; raise if one has not settled.
 
-    ``period`` [s] of the motion, ``chord`` [m] (scales the sway's amplitude floor,
+    ``result``: the coupled run or its (a fin's) flow record; ``period`` [s] of the motion,
+    ``chord`` [m] (scales the sway's amplitude floor,
     :data:`SETTLE_FLOOR`). Returns ``{"sway": change, "yaw": change}`` for the free joints (see
     :func:`cycle_change`).
 
@@ -700,7 +708,7 @@ def check_settled(result: CoupledResult, coupled: CoupledSettings, period: float
         If a change exceeds ``tolerance`` (or the record is shorter than two periods): the
         response is not periodic and must not be averaged as if it were.
     """
-    f = result.flow
+    f = result.flow if isinstance(result, CoupledResult) else result
     floors = (SETTLE_FLOOR[SWAY] * chord, SETTLE_FLOOR[YAW])
     changes = {JOINT_NAMES[j]: cycle_change(f.time, (f.heave, f.pitch)[j], period, floors[j])
                for j in coupled.free}

@@ -307,6 +307,14 @@ def _affine(strip: _Strip, pose: Pose, guess: float) -> tuple[float, float, Step
     to the guessed onset ``i guess``)."""
     geo = step_geometry(strip.foil, strip.wake, relative_pose(pose, 1j * guess), strip.slip,
                         strip.settings)
+    c, d = bound_affine(strip, geo, pose)
+    return c, d, geo
+
+
+def bound_affine(strip: _Strip, geo: StepGeometry, pose: Pose) -> tuple[float, float]:
+    """``(c, d)`` of the strip's bound circulation ``Gamma(w) = c + d w`` [m^2/s, m] for the
+    body at ``pose`` (velocities relative to fluid at rest, exact) and the wake through ``geo``:
+    the new vortex's Kutta strength is affine in the body's velocity relative to the onset."""
     kc, kv, kh = strip.basis
     zte = complex(strip.foil.cmap.zeta_trailing_edge)
     unit = -1j / pose.rotation  # d(velocity)/dw of the body relative to an onset i w
@@ -315,7 +323,7 @@ def _affine(strip: _Strip, pose: Pose, guess: float) -> tuple[float, float, Step
     g0 = -((1j * zte * motion0).real + geo.kutta_wake) / geo.kutta_unit
     g1 = -((1j * zte * motion1).real) / geo.kutta_unit
     old = float(np.sum(strip.wake.gamma))
-    return -(old + g0), -g1, geo
+    return -(old + g0), -g1
 
 
 def _commit(strip: _Strip, i: int, geo: StepGeometry, pose: Pose, time: float,

@@ -133,12 +133,24 @@ def simulate_free_joints(case: Case, foil: Foil, motion: Motion, settings: FlowS
     except DivergenceError as exc:
         raise DivergenceError(f"{exc}; {divergence_hint(case)}") from None
     fl = integrated_loads(res, coupled)
+    return fl, free_summary(case, fl, res.actuator_power(), res.series_load, changes,
+                            (res.residual, int(np.max(res.iterations))))
+
+
+def free_summary(case: Case, fl: FlowResult, power: NDArray[np.float64],
+                 series_load: NDArray[np.float64], changes: dict[str, float],
+                 newton: tuple[float, int]) -> dict[str, Any]:
+    """The summary entries ``realised`` and ``free_joints`` of a run with free joints: the
+    realised first harmonics, each joint's actuator ``power`` and ``series_load`` histories
+    (shape (2, n + 1): [W, N or N m] per metre in 2-D, the whole fin's for a fin), the
+    cycle-to-cycle ``changes`` and the Newton residual and most iterations."""
+    assert isinstance(case.motion, HarmonicMotion)
+    period = case.motion.period
     win = cycle_window(fl.time, period, int(case.numerics.average_cycles or 1))
     h_amp, h_ph = win.harmonics(fl.heave).harmonic(1)
     th_amp, th_ph = win.harmonics(fl.pitch).harmonic(1)
     realised = {"h_amplitude": h_amp, "h_phase_deg": math.degrees(h_ph),
                 "theta_amplitude_deg": math.degrees(th_amp), "theta_phase_deg": math.degrees(th_ph)}
-    power = res.actuator_power()
     joints_out: dict[str, Any] = {}
     for spec in case.joints:
         j = 0 if spec.name == "sway" else 1
@@ -147,9 +159,9 @@ def simulate_free_joints(case: Case, foil: Foil, motion: Motion, settings: FlowS
             "actuator_power": mean_power,
             "actuator_work_per_cycle": mean_power * period,
             "actuator_positive_work_per_cycle": win.mean(np.maximum(power[j], 0.0)) * period,
-            "series_load_amplitude": win.harmonics(res.series_load[j]).harmonic(1)[0],
+            "series_load_amplitude": win.harmonics(series_load[j]).harmonic(1)[0],
             "cycle_change": changes[spec.name],
         }
-    joints_out["newton_residual"] = res.residual
-    joints_out["newton_iterations_max"] = int(np.max(res.iterations))
-    return fl, {"realised": realised, "free_joints": joints_out}
+    joints_out["newton_residual"] = newton[0]
+    joints_out["newton_iterations_max"] = newton[1]
+    return {"realised": realised, "free_joints": joints_out}

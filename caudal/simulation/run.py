@@ -137,7 +137,7 @@ def _flow_of(case: Case, progress: Callable[[float], None] | None
     entries and the fin's run (None without a span)."""
     if case.foil.span is not None:
         fin = simulate_fin(case, progress)
-        return fin.flow, fin.checks, {}, fin
+        return fin.flow, fin.checks, fin.free_joints, fin
     inputs = flow_inputs(case)
     foil, settings = inputs.foil, inputs.settings
     recorder = recorder_for(case, foil, settings)

@@ -12,7 +12,8 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +26,8 @@ from caudal.flow.planform import Planform
 from caudal.flow.solver import FlowResult, simulate_flow
 from caudal.simulation.build import drag_loads, flow_inputs, last_cycle, span_inputs
 from caudal.simulation.checks import check_flow, check_value, power_balance, recorder_for
+from caudal.simulation.free import simulate_free_joints
+from caudal.simulation.free_fin import simulate_free_fin
 
 __all__ = ["FinRun", "simulate_fin"]
 
@@ -47,6 +50,9 @@ class FinRun:
     strips : SpanResult or None
         The lifting-line record (circulation, onset flow and loads per station), None for
         ``"strip"``.
+    free_joints : dict
+        With free joints: the summary's ``realised`` motion and ``free_joints`` energies (the
+        whole fin's); empty otherwise.
     """
 
     flow: FlowResult
@@ -54,6 +60,7 @@ class FinRun:
     model: str
     checks: dict[str, float]
     strips: SpanResult | None
+    free_joints: dict[str, Any] = field(default_factory=dict)
 
 
 def simulate_fin(case: Case, progress: Callable[[float], None] | None = None) -> FinRun:
@@ -68,11 +75,15 @@ def simulate_fin(case: Case, progress: Callable[[float], None] | None = None) ->
     assert planform is not None and case.physics.finite_span is not None
     if case.physics.finite_span == "strip":
         return _strip_theory(case, planform, progress)
-    inputs = span_inputs(case)
-    recorders = [recorder_for(case, f, s) for f, s in zip(inputs.foils, inputs.settings,
-                                                          strict=True)]
-    result = simulate_span(inputs.foils, inputs.planform, inputs.span, inputs.motion,
-                           inputs.settings, progress, recorders, inputs.stop)
+    free: dict[str, Any] = {}
+    if case.joints:  # the fin's free joints stepped with the strips
+        result, marched, recorders, free = simulate_free_fin(case, progress)
+    else:
+        inputs = span_inputs(case)
+        recorders = [recorder_for(case, f, s) for f, s in zip(inputs.foils, inputs.settings,
+                                                              strict=True)]
+        result = simulate_span(inputs.foils, inputs.planform, inputs.span, inputs.motion,
+                               inputs.settings, progress, recorders, inputs.stop)
     checks: dict[str, float] = {}
     for j, (strip, recorder) in enumerate(zip(result.strips, recorders, strict=True)):
         try:
@@ -82,7 +93,7 @@ def simulate_fin(case: Case, progress: Callable[[float], None] | None = None) ->
             raise DivergenceError(f"{where}: {exc}") from None
         for name, value in values.items():
             checks[name] = _largest(checks.get(name, math.nan), value)
-    flow = last_cycle(result.flow, case)
+    flow = last_cycle(marched if case.joints else result.flow, case)
     checks["power_balance"] = power_balance(case, flow)  # the whole fin's, before profile drag
     try:
         check_value("power_balance", checks["power_balance"])
@@ -90,7 +101,7 @@ def simulate_fin(case: Case, progress: Callable[[float], None] | None = None) ->
         raise DivergenceError(f"the whole fin: {exc}") from None
     if case.physics.viscous_drag:
         flow = with_profile_drag(flow, _span_drag(case, result))
-    return FinRun(flow, planform, "lifting_line", checks, result)
+    return FinRun(flow, planform, "lifting_line", checks, result, free)
 
 
 def _largest(a: float, b: float) -> float:
@@ -106,16 +117,36 @@ def _strip_theory(case: Case, planform: Planform,
         raise ValueError('finite_span = "strip" takes a rectangular planform')
     inputs = flow_inputs(case)
     recorder = recorder_for(case, inputs.foil, inputs.settings)
-    flow = last_cycle(simulate_flow(inputs.foil, inputs.motion, inputs.settings, progress,
-                                    recorder, inputs.stop), case)
+    b = planform.span
+    free: dict[str, Any] = {}
+    if case.joints:  # the section's free joints, per metre: the springs per metre of span
+        flow, free = simulate_free_joints(case, inputs.foil, inputs.motion, inputs.settings,
+                                          progress, recorder)
+        free = _whole_fin_free(free, b)
+    else:
+        flow = last_cycle(simulate_flow(inputs.foil, inputs.motion, inputs.settings, progress,
+                                        recorder, inputs.stop), case)
     checks = check_flow(case, flow, recorder).as_dict()
     if case.physics.viscous_drag:
         flow = with_profile_drag(flow, drag_loads(case, flow.heave_velocity, flow.pitch,
                                                   flow.pitch_velocity))
-    b = planform.span
     whole = dataclasses.replace(flow, force_x=b * flow.force_x, force_y=b * flow.force_y,
                                 moment=b * flow.moment)
-    return FinRun(whole, planform, "strip", checks, None)
+    return FinRun(whole, planform, "strip", checks, None, free)
+
+
+_PER_METRE = ("actuator_power", "actuator_work_per_cycle", "actuator_positive_work_per_cycle",
+              "series_load_amplitude")
+"""The free joints' summary entries that are per metre of span for a 2-D section."""
+
+
+def _whole_fin_free(free: dict[str, Any], span: float) -> dict[str, Any]:
+    """A 2-D section's free-joint summary for strips of its section over ``span`` [m]: the
+    drive's energies and loads times the span (the realised motion unchanged)."""
+    joints = {name: ({k: span * v if k in _PER_METRE else v for k, v in entry.items()}
+                     if isinstance(entry, dict) else entry)
+              for name, entry in free["free_joints"].items()}
+    return {**free, "free_joints": joints}
 
 
 def _span_drag(case: Case, result: SpanResult) -> DragLoads:
