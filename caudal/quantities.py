@@ -365,6 +365,8 @@ for _sep in (".", "_"):  # the free joints' tables, dotted and flattened
                      f"free {_free} joint: {_text}")
     register(f"free_joints{_sep}newton_residual", "1", "free joints: largest converged "
              "residual of the joint equations per RMS fluid load")
+    register(f"free_joints{_sep}energy_balance", "1", "free joints on a fin: the whole fin's "
+             "energy-balance residual over the last cycle per the absolute work on its joints")
     register(f"free_joints{_sep}newton_iterations_max", "1", "free joints: most residual "
              "evaluations in one step")
 
@@ -414,6 +416,11 @@ PER_SPAN = frozenset({
 """The run's loads, powers and their summary figures: per unit span [N/m, N m/m, W/m] for a
 2-D section, the whole fin's [N, N m, W] when the case has a span (``foil.span``). The spring
 designs (``lateral.*``, ``rotational.*``, ``cycle.csv``) stay per unit span either way."""
+PER_SPAN = PER_SPAN | {f"free_joints{_s}{_j}{_s}{_n}" for _s in (".", "_") for _j in ("sway", "yaw")
+                       for _n in ("actuator_power", "actuator_work_per_cycle",
+                                  "actuator_positive_work_per_cycle", "series_load_amplitude")}
+"""... and the free joints' drive energies and series-spring loads (the whole fin's with a
+span, :mod:`caudal.simulation.free_fin`)."""
 _WHOLE = {"N/m": "N", "N m/m": "N m", "W/m": "W", "J/m": "J"}
 
 for _name, _unit, _text in (
