@@ -138,6 +138,8 @@ class Numerics:
         else None.
     span_stations : int
         Strips per half span of the lifting-line model.
+    chordwise_panels, spanwise_panels : int
+        Rings along the chord and across the span of the vortex lattice.
     specified : tuple of (str, object)
         The ``[numerics]`` keys as the case gave them (defaults filled in).
     """
@@ -156,6 +158,8 @@ class Numerics:
     periodic_tolerance: float | None
     span_stations: int
     specified: Specified
+    chordwise_panels: int = 6
+    spanwise_panels: int = 20
 
 
 @dataclass(frozen=True)
@@ -169,8 +173,8 @@ class Physics:
     leading_edge_shedding : bool
         Vortices released off the leading edge (:mod:`caudal.flow.leading_edge`).
     finite_span : str or None
-        ``"lifting_line"`` or ``"strip"`` with a fin span (:mod:`caudal.flow.lifting_line`);
-        None without one.
+        ``"lifting_line"``, ``"strip"`` or ``"vortex_lattice"`` with a fin span
+        (:mod:`caudal.flow.lifting_line`, :mod:`caudal.flow.lattice`); None without one.
     span_control : str
         Where the lifting line takes its 3-D correction: ``"line"`` or ``"three_quarter"``.
     """

@@ -314,11 +314,11 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
                         f"with another planform (planform {show(foil.planform)}, taper "
                         f"{show(foil.taper) if foil.taper is not None else 'absent'})")
     model = physics.finite_span or "lifting_line"
-    if model == "lifting_line":
+    if model in ("lifting_line", "vortex_lattice"):
         for flag, why in ((physics.leading_edge_shedding, "physics.leading_edge_shedding"),
                           (bool(joints), "free [joints.*]")):
             if flag:
-                raise CaseError("physics.finite_span", f'"lifting_line" is not available with '
+                raise CaseError("physics.finite_span", f'{show(model)} is not available with '
                                 f'{why} yet; use "strip" (2-D sections, no tip losses) or '
                                 "remove it")
     elif foil.planform != "rectangular":

@@ -34,7 +34,7 @@ from caudal.flow.planform import CONTROL_POINTS, PLANFORMS
 __all__ = ["SCHEMA", "GROUPS", "Group", "KINDS", "NACA_MAX_THICKNESS", "NACA_MAX_CHORD",
            "MIN_STEPS_PER_CYCLE", "group_of", "default"]
 
-SPAN_MODELS = ("lifting_line", "strip")
+SPAN_MODELS = ("lifting_line", "strip", "vortex_lattice")
 """Values of ``physics.finite_span``."""
 NACA_MAX_THICKNESS = 0.2
 """Largest foil.thickness with profile = "naca" (caudal.flow.naca.MAX_THICKNESS)."""
@@ -281,6 +281,22 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "Strips per half span of the lifting-line model (physics.finite_span); 4 keeps the "
             "mean thrust and power within 1 % of 8 (docs/validation.md, section 8).",
         ),
+        "chordwise_panels": Key(
+            int,
+            6,
+            interval(1, 40),
+            "-",
+            'Vortex rings along the chord of the vortex lattice (physics.finite_span = '
+            '"vortex_lattice"; uniform spacing).',
+        ),
+        "spanwise_panels": Key(
+            int,
+            20,
+            interval(2, 200),
+            "-",
+            'Vortex rings across the span of the vortex lattice (physics.finite_span = '
+            '"vortex_lattice"; cosine spacing, fine at both tips).',
+        ),
     },
     "physics": {
         "viscous_drag": Key(
@@ -311,7 +327,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
             'How the tips are modelled (needs foil.span; default with a span: "lifting_line"): '
             "unsteady lifting-line theory with caudal's 2-D solution as strips "
             '(caudal/flow/lifting_line.py, docs/theory.md section 10), or "strip": the 2-D '
-            "section times the span, no tip losses (for comparison).",
+            "section times the span, no tip losses (for comparison), or \"vortex_lattice\": "
+            "a thin fin's unsteady vortex lattice with a wake left where it is shed "
+            "(caudal/flow/lattice/, docs/theory.md section 11).",
             shown='"lifting_line" with foil.span',
         ),
         "span_control": Key(

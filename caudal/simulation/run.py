@@ -29,6 +29,7 @@ from caudal.flow.solver import FlowResult, simulate_flow
 from caudal.simulation.build import drag_loads, drag_note, flow_inputs, last_cycle
 from caudal.simulation.checks import check_flow, recorder_for
 from caudal.simulation.free import simulate_free_joints
+from caudal.simulation.lattice import simulate_lattice_fin
 from caudal.simulation.metrics import (
     efficiency_note,
     harmonic_metrics,
@@ -135,6 +136,9 @@ def _flow_of(case: Case, progress: Callable[[float], None] | None
              ) -> tuple[FlowResult, dict[str, float], dict[str, Any], FinRun | None]:
     """The flow record (a fin's loads whole-fin), the run checks, the free joints' summary
     entries and the fin's run (None without a span)."""
+    if case.physics.finite_span == "vortex_lattice":
+        fin = simulate_lattice_fin(case, progress)
+        return fin.flow, fin.checks, {}, fin
     if case.foil.span is not None:
         fin = simulate_fin(case, progress)
         return fin.flow, fin.checks, {}, fin
@@ -162,7 +166,10 @@ def _span_note(case: Case, fin: FinRun | None) -> str:
                 "foil.span for a fin)")
     pf = fin.planform
     how = ("unsteady lifting line, " f"{case.numerics.span_stations} strips per half span"
-           if fin.model == "lifting_line" else "2-D strips side by side, no tip losses")
+           if fin.model == "lifting_line" else
+           f"vortex lattice, {case.numerics.chordwise_panels} x {case.numerics.spanwise_panels} "
+           "rings, thin fin" if fin.model == "vortex_lattice"
+           else "2-D strips side by side, no tip losses")
     return (f"whole fin: span {pf.span:.4g} m, {pf.shape} planform, aspect ratio "
             f"{pf.aspect_ratio:.3g} ({how}); loads, powers and energies are the whole fin's, "
             "the spring designs per metre of span")

@@ -76,10 +76,10 @@ def simulate_lattice(lattice: Lattice, motion: Motion, speed: float, density: fl
     """
     if not (speed > 0 and density > 0 and time_step > 0 and steps >= 2):
         raise ValueError("speed, density and time step must be > 0 and steps >= 2")
-    t = np.arange(steps) * time_step
+    t = np.arange(steps, dtype=np.float64) * float(time_step)
     state = motion.state(t)
     matrix = lattice.influence()
-    inverse = np.linalg.inv(matrix)
+    inverse = np.asarray(np.linalg.inv(matrix), dtype=np.float64)
     gamma, force, moment, impulse = march(
         lattice.collocation, lattice.normal, lattice.area, lattice.center, lattice.shed,
         lattice.legs, lattice.leg_plus, lattice.leg_minus, lattice.leg_te,
