@@ -314,11 +314,14 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
                         f"with another planform (planform {show(foil.planform)}, taper "
                         f"{show(foil.taper) if foil.taper is not None else 'absent'})")
     model = physics.finite_span or "lifting_line"
-    if model == "lifting_line":
+    if model in ("lifting_line", "vortex_lattice"):
         if physics.leading_edge_shedding:
-            raise CaseError("physics.finite_span", '"lifting_line" is not available with '
+            raise CaseError("physics.finite_span", f'{show(model)} is not available with '
                             'physics.leading_edge_shedding yet; use "strip" (2-D sections, no '
                             "tip losses) or remove it")
+        if model == "vortex_lattice" and joints:
+            raise CaseError("physics.finite_span", '"vortex_lattice" is not available with '
+                            'free [joints.*] yet; use "lifting_line" or remove them')
     elif foil.planform != "rectangular":
         raise CaseError("physics.finite_span", '"strip" is the root section\'s 2-D loads times '
                         "the span, which is the fin only when every section has the root "
