@@ -42,7 +42,7 @@ def _design(args: argparse.Namespace) -> int:
         if quiet:
             return
         shown = ", ".join(f"{x:.4g}" for x in ev.objectives) if ev.objectives else ev.error
-        mark = "feasible" if ev.feasible else ("failed" if ev.status != "ok" else "infeasible")
+        mark = "feasible" if ev.feasible else (ev.status if ev.status != "ok" else "infeasible")
         print(f"  {ev.phase} {ev.number + 1}: {names} = {shown} ({mark})", file=sys.stderr)
 
     outcome = run_design(design, out, jobs=args.jobs, executor=_executor(args),

@@ -10,7 +10,7 @@ table is generated from it). The body's drag is either a drag area, ``D = rho U^
 from __future__ import annotations
 
 import csv
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -80,11 +80,16 @@ def read_drag_table(path: str | Path) -> dict[str, list[float]]:
         ``robot.drag_table``, naming the file and what is wrong.
     """
     where = "robot.drag_table"
-    try:
-        with Path(path).open(newline="", encoding="utf-8") as fh:
+    try:  # utf-8-sig: a byte-order mark (a spreadsheet's "CSV UTF-8") is read, not a column
+        with Path(path).open(newline="", encoding="utf-8-sig") as fh:
             rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     except OSError as exc:
         raise CaseError(where, f"cannot read {path}: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise CaseError(where, f"{path} is not UTF-8 text (byte {exc.start}); save it as CSV "
+                        "UTF-8") from None
+    except csv.Error as exc:
+        raise CaseError(where, f"{path} is not a CSV table ({exc})") from None
     if len(rows) < 3:
         raise CaseError(where, f"{path} needs a header and at least two rows")
     header = [c.strip() for c in rows[0]]
@@ -111,6 +116,10 @@ def _table(value: Any, base: Path | None) -> tuple[tuple[float, ...], tuple[floa
     if not isinstance(value, Mapping) or set(value) != {"speed", "drag"}:
         raise CaseError(where, f"must be a CSV path or {{speed = [...], drag = [...]}} (got "
                         f"{typename(value)})")
+    for k in ("speed", "drag"):
+        if isinstance(value[k], (str, bytes, Mapping)) or not isinstance(value[k], Iterable):
+            raise CaseError(f"{where}.{k}", f"must be a list of numbers (got "
+                            f"{typename(value[k])})")
     speed, drag = (tuple(float(coerce(f"{where}.{k}", Key(float, None, NON_NEGATIVE, "", ""), x))
                          for x in value[k]) for k in ("speed", "drag"))
     if len(speed) != len(drag) or len(speed) < 2:

@@ -26,7 +26,16 @@ from caudal.design.report import (
     write_evaluations,
     write_front,
 )
-from caudal.design.search import Evaluation, base_case, best, evaluate, front, search
+from caudal.design.search import (
+    Evaluation,
+    as_number,
+    base_case,
+    best,
+    evaluate,
+    front,
+    search,
+    why_infeasible,
+)
 from caudal.design.spec import Design, resolve_output
 from caudal.errors import InputError, NoFeasibleDesignError
 from caudal.files import atomic_write_text, check_target_folder, write_json
@@ -76,7 +85,7 @@ def _with_objectives(design: Design, folder: Path, summary_path: Path) -> float:
     flat = flatten_summary(summary)
     value = math.nan
     for o in design.objectives:
-        value = float(flat[resolve_output(o.name, list(flat))] or math.nan)
+        value = as_number(flat.get(resolve_output(o.name, list(flat))))
         summary.setdefault(o.name.replace(".", "_"), value)
     summary["design"] = {"objectives": [objective_text(o) for o in design.objectives],
                          "folder": str(folder)}
@@ -91,9 +100,7 @@ def _single(design: Design, folder: Path, evaluations: list[Evaluation],
 
     found = best(evaluations, design.objectives[0])
     if found is None:
-        raise NoFeasibleDesignError(f"no feasible design among {len(evaluations)} evaluations "
-                                    f"(see {folder / 'evaluations.csv'}); widen the variables' "
-                                    "bounds or relax the constraints")
+        raise NoFeasibleDesignError(why_infeasible(evaluations, str(folder / "evaluations.csv")))
     result = simulate(base_case(design, found.values, search_numerics=False))
     write_run(result, folder / "best")
     confirmed = _with_objectives(design, folder, folder / "best" / "summary.json")
@@ -111,7 +118,7 @@ def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
             options: dict[str, Any]) -> tuple[list[Evaluation], list[float]]:
     points = front(evaluations, design.objectives)
     if not points:
-        raise NoFeasibleDesignError(f"no feasible design among {len(evaluations)} evaluations")
+        raise NoFeasibleDesignError(why_infeasible(evaluations, str(folder / "evaluations.csv")))
     full = evaluate(design, [p.values for p in points], folder / "confirm", "front", 0,
                     search_numerics=False, **options)
     (folder / "pareto").mkdir(exist_ok=True)

@@ -28,7 +28,8 @@ from caudal.design.spec import Design, Objective, Variable, resolve_output
 from caudal.errors import CaseError
 from caudal.sweep import flatten_summary, run_cases
 
-__all__ = ["Evaluation", "evaluate", "search", "front", "base_case", "POLISH_ROUNDS"]
+__all__ = ["Evaluation", "evaluate", "search", "front", "base_case", "as_number", "why_infeasible",
+           "POLISH_ROUNDS"]
 
 POLISH_ROUNDS = 3
 """Step halvings of the compass search."""
@@ -43,6 +44,8 @@ class Evaluation:
     phase: str
     values: dict[str, Any]
     status: str
+    """``"ok"``, ``"failed"`` (the case failed: invalid, diverged, no self-propelled speed) or
+    ``"lost"`` (the executor lost it: a worker process died)."""
     row: dict[str, Any] = field(default_factory=dict)
     objectives: tuple[float, ...] = ()
     violations: tuple[float, ...] = ()
@@ -62,9 +65,14 @@ def base_case(design: Design, values: dict[str, Any], search_numerics: bool = Tr
     return case_from_dict(apply_values(design.base, {**extra, **values}), design.base_dir)
 
 
+def as_number(value: Any) -> float:
+    """A table's value as a float: NaN when it is missing (None); 0 is 0, not missing."""
+    return math.nan if value is None else float(value)
+
+
 def _score(design: Design, row: dict[str, Any]) -> tuple[tuple[float, ...], tuple[float, ...]]:
     names = list(row)
-    objectives = tuple(float(row.get(resolve_output(o.name, names)) or math.nan)
+    objectives = tuple(as_number(row.get(resolve_output(o.name, names)))
                        for o in design.objectives)
     violations = []
     for c in design.constraints:
@@ -87,8 +95,10 @@ def evaluate(design: Design, points: Sequence[dict[str, Any]], store: Path, phas
     for i, (values, record) in enumerate(zip(points, table.records, strict=True)):
         number = start + i
         if record.status != "ok" or record.summary is None:
-            message = (record.error or {}).get("message", record.status)
-            out.append(Evaluation(number, phase, dict(values), "failed", error=str(message),
+            error = record.error or {}
+            status = "lost" if error.get("lost") else "failed"
+            out.append(Evaluation(number, phase, dict(values), status,
+                                  error=str(error.get("message", record.status)),
                                   key=record.key))
             continue
         row = flatten_summary(record.summary)
@@ -155,6 +165,28 @@ def _better(a: Evaluation, b: Evaluation | None, objective: Objective) -> bool:
         return True
     sign = 1.0 if objective.maximize else -1.0
     return sign * a.objectives[0] > sign * b.objectives[0]
+
+
+def why_infeasible(evaluations: Sequence[Evaluation], where: str) -> str:
+    """The message of a search that found nothing feasible: lost evaluations are a worker
+    failure, failed ones the cases' own errors; only evaluations that ran and missed the
+    constraints ask for wider bounds. ``where`` names the evaluations file."""
+    n = len(evaluations)
+    lost = [ev for ev in evaluations if ev.status == "lost"]
+    failed = [ev for ev in evaluations if ev.status == "failed"]
+    if lost:
+        return (f"no feasible design: {len(lost)} of {n} evaluations were lost by the executor "
+                f"(a worker process failed: {lost[0].error}); not an answer of the design, run "
+                f"it again to retry them (see {where})")
+    if len(failed) == n:
+        return (f"no feasible design: every one of the {n} evaluations failed (the first: "
+                f"{failed[0].error}; see {where})")
+    nan = sum(ev.status == "ok" and not all(math.isfinite(v) for v in ev.objectives)
+              for ev in evaluations)
+    undefined = (f"; the objective is not defined at {nan} of them (a battery table leaves out "
+                 "what means nothing, see each run's notes)") if nan else ""
+    return (f"no feasible design among {n} evaluations ({len(failed)} failed{undefined}; see "
+            f"{where}); widen the variables' bounds or relax the constraints")
 
 
 def best(evaluations: Sequence[Evaluation], objective: Objective) -> Evaluation | None:

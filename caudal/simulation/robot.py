@@ -12,7 +12,11 @@ mean: the surge oscillation the thrust's second harmonic would drive is neglecte
 The battery table (:func:`battery`): each driven joint at its recommended drive
 (``caudal.drive.JointDesign`` ``best``, battery energy per cycle over the period), plus the
 robot's hotel power; energy per metre ``P / U``; cost of transport ``P / (m g U)``; range
-``capacity / P * U`` and endurance ``capacity / P``; thrust per battery power ``T / P``.
+``capacity / P * U`` and endurance ``capacity / P``; thrust per battery power ``T / P``. Each is
+given only where it means something: nothing divided by a power P <= 0 (drives that give back
+what they take, or nothing moving), no range nor thrust per power from a fin whose mean thrust
+T <= 0, and no range at a prescribed speed the fin's thrust cannot hold against the body's drag;
+the run's note says what is left out and why.
 """
 
 from __future__ import annotations
@@ -81,7 +85,14 @@ def _whole_fin_thrust(result: Any) -> float | None:
 
 def battery(result: Any) -> tuple[dict[str, float] | None, str | None]:
     """The battery table of a run with ``[drive.*]`` tables (see the module notes) and a note
-    saying what is left out; ``(None, reason)`` when a driven joint has no drive table."""
+    saying what is left out; ``(None, reason)`` when a driven joint has no drive table.
+
+    Only what means something is in the table: the joints' and hotel powers always; the total
+    ``power`` and everything divided by it only where it is positive (the battery pays); range
+    and thrust per power only where the fin's mean thrust is positive too (the fin pushes), and
+    range, on a robot that is not self-propelled, only where that thrust holds the prescribed
+    speed against the body's drag. What is left out is said in the note.
+    """
     case: Case = result.case
     if not case.drive:
         return None, None
@@ -97,20 +108,57 @@ def battery(result: Any) -> tuple[dict[str, float] | None, str | None]:
         out[f"{joint}_power"] = float(design.best.energy) / design.period
     robot = case.robot
     hotel = robot.hotel_power if robot is not None else 0.0
+    out["hotel_power"] = hotel
+    notes = [] if free.isdisjoint({"sway", "yaw"}) else [
+        "battery: free joints are passive (no motor), their battery power is 0"]
     power = out["sway_power"] + out["yaw_power"] + hotel
+    if not power > 0:
+        notes.append(f"battery: the drives and the hotel draw no net power ({power:.4g} W: "
+                     "the joints give back at least what they take), so the total power, "
+                     "energy per metre, cost of transport, endurance, range and thrust per power "
+                     "are left out")
+        return out, "; ".join(notes)
     speed = case.fluid.speed
-    out |= {"hotel_power": hotel, "power": power, "energy_per_metre": power / speed}
+    out |= {"power": power, "energy_per_metre": power / speed}
     if robot is not None and robot.mass is not None:
         out["cost_of_transport"] = power / (robot.mass * GRAVITY * speed)
     if robot is not None and robot.battery_capacity is not None:
         out["endurance"] = robot.battery_capacity / power
-        out["range"] = robot.battery_capacity * 3600.0 / power * speed / 1000.0
-    thrust = _whole_fin_thrust(result)
-    if thrust is not None:
-        out["thrust_per_power"] = thrust / power
-    note = None if free.isdisjoint({"sway", "yaw"}) else (
-        "battery: free joints are passive (no motor), their battery power is 0")
-    return out, note
+    thrust = getattr(result.metrics, "thrust", None)
+    whole = _whole_fin_thrust(result)
+    if thrust is None or not thrust > 0:
+        unit = "N" if case.foil.span is not None else "N/m"
+        shown = "unknown" if thrust is None else f"{thrust:.4g} {unit}"
+        notes.append(f"battery: the fin's mean thrust is not positive ({shown}: it makes "
+                     "drag), so range and thrust per power are left out")
+        return out, "; ".join(notes)
+    if whole is not None:
+        out["thrust_per_power"] = whole / power
+    if robot is not None and robot.battery_capacity is not None:
+        short = _short_of_drag(case, whole)
+        if short is None:
+            out["range"] = robot.battery_capacity * 3600.0 / power * speed / 1000.0
+        else:
+            notes.append(short)
+    return out, "; ".join(notes) or None
+
+
+def _short_of_drag(case: Case, thrust: float | None) -> str | None:
+    """Why a range is left out on a robot that is not self-propelled: the fin's whole thrust
+    ``thrust`` [N] below the body's drag at the prescribed speed; None when it holds the speed
+    (or when the drag or the whole fin's thrust is unknown)."""
+    robot = case.robot
+    if robot is None or robot.self_propelled or not robot.has_drag or thrust is None:
+        return None
+    try:
+        drag = body_drag(robot, case.fluid.speed, case.fluid.density)
+    except SelfPropulsionError:  # outside the drag table: refused when the case is read
+        return None
+    if thrust >= drag * (1.0 - TOLERANCE):
+        return None
+    return (f"battery: the fin's thrust {thrust:.4g} N is below the body's drag {drag:.4g} N at "
+            f"{case.fluid.speed:.4g} m/s, so the robot cannot hold that speed and the range is "
+            "left out (robot.self_propelled = true finds the speed it can hold)")
 
 
 @dataclass

@@ -10,12 +10,14 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import logging
-import multiprocessing
 import os
 import signal
 import socket
+import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from multiprocessing import context as mp_context
+from multiprocessing import popen_forkserver, spawn
 from typing import Any, ParamSpec, TypeVar
 
 from caudal.errors import InputError
@@ -66,6 +68,50 @@ def _worker_init(sweep_pid: int) -> None:
     end_with_parent(os.getppid(), sentinel=parent_sentinel(), owner_pid=sweep_pid)
 
 
+_LAUNCH = threading.Lock()
+
+
+class _Popen(popen_forkserver.Popen):
+    """A fork-server child that is not told the caller's main module.
+
+    multiprocessing's forkserver and spawn children import the parent's ``__main__`` again
+    (as ``__mp_main__``) before they unpickle their work, so a script that calls
+    :func:`caudal.sweep.run_cases` or :func:`caudal.design.run_design` at its top level,
+    without an ``if __name__ == "__main__":`` guard, would run again in every worker (and die
+    there, on the folder its parent holds). Every task a caudal pool runs is a function of
+    caudal's own modules, so the workers need nothing of ``__main__``: the preparation data
+    sent to the child is stripped of it while this process launches.
+    """
+
+    def _launch(self, process_obj: Any) -> None:
+        prepare = spawn.get_preparation_data
+
+        def without_main(name: str) -> dict[str, Any]:
+            data = prepare(name)
+            data.pop("init_main_from_path", None)
+            data.pop("init_main_from_name", None)
+            return data
+
+        with _LAUNCH:
+            spawn.get_preparation_data = without_main
+            try:
+                super()._launch(process_obj)  # type: ignore[misc]
+            finally:
+                spawn.get_preparation_data = prepare
+
+
+class _Process(mp_context.ForkServerProcess):
+    @staticmethod
+    def _Popen(process_obj: Any) -> Any:
+        return _Popen(process_obj)
+
+
+class _Context(mp_context.ForkServerContext):
+    """The forkserver context whose workers never import the caller's ``__main__``."""
+
+    Process = _Process  # type: ignore[assignment]
+
+
 def default_jobs() -> int:
     """One worker per core available to this process."""
     try:
@@ -79,7 +125,8 @@ class LocalPool:
     """A local process pool of ``jobs`` workers (default: one per core); ``jobs=1`` runs serially.
 
     Workers are started with the ``forkserver`` method, so they inherit neither the sweep
-    folder's lock nor the threads of the calling process.
+    folder's lock nor the threads of the calling process, and never import the caller's main
+    module (:class:`_Popen`): a script without a ``__main__`` guard works.
     """
 
     jobs: int | None = None
@@ -99,7 +146,7 @@ class LocalPool:
         if workers == 1:
             yield SerialExecutor(), 1
             return
-        context = multiprocessing.get_context("forkserver")
+        context = _Context()
         context.set_forkserver_preload(["caudal.sweep.worker", "caudal.simulation"])
         pool = cf.ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_init,
                                       initargs=(os.getpid(),))

@@ -87,7 +87,8 @@ class Record:
     summary : dict or None
         ``summary.json`` of a computed case.
     error : dict or None
-        ``{"type", "message"}`` of a failed case.
+        ``{"type", "message"}`` of a failed case, and ``"lost": True`` when the executor lost
+        it (a worker died; the case itself may be fine).
     path : Path or None
         The case folder in the store.
     """
@@ -266,6 +267,8 @@ def load_table(out_dir: str | Path) -> SweepTable:
                 status, summary = "ok", store.summary(key)
             else:
                 status, error = "failed", store.error(key)
+                if record.transient:  # the executor lost the case: no answer of the case's
+                    error = {**(error or {}), "lost": True}
         records.append(Record(tuple(index), dict(point["values"]), key, status, summary, error,
                               path))
         flat.append(dict(flatten_summary(summary)) if summary is not None else {})
