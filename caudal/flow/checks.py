@@ -160,12 +160,16 @@ def kutta_residual(foil: Foil, zeta: NDArray[np.complex128], gamma: FloatArray,
     return float(abs(np.real(1j * zte * dw)) / scale)
 
 
-def impulse_pressure_error(recorder: CheckRecorder, flow: FlowResult, density: float) -> float:
-    """Largest force difference of the two routes at the sampled steps / RMS force [-]."""
+def impulse_pressure_error(recorder: CheckRecorder, flow: FlowResult, density: float,
+                           force_floor: float = 0.0) -> float:
+    """Largest force difference of the two routes at the sampled steps / RMS force [-].
+
+    The RMS force is taken no smaller than ``force_floor`` [N/m]: a foil that hardly moves
+    feels a force of round-off size, and two round-off forces need not agree."""
     force = flow.force_x + 1j * flow.force_y
     if not recorder.centres:
         return float("nan")
-    scale = _rms(force[min(recorder.centres) - 1:])
+    scale = max(_rms(force[min(recorder.centres) - 1:]), force_floor)
     worst = 0.0
     for centre, rec in recorder.surface.items():
         if len(rec.phi) != 3:
@@ -194,8 +198,10 @@ def kelvin_error(recorder: CheckRecorder, flow: FlowResult) -> float:
     return float(worst / scale)
 
 
-def periodicity_error(flow: FlowResult, steps_per_cycle: float | None) -> float:
-    """RMS of the change of ``X + iY`` from the second-last to the last cycle / RMS force [-].
+def periodicity_error(flow: FlowResult, steps_per_cycle: float | None,
+                      force_floor: float = 0.0) -> float:
+    """RMS of the change of ``X + iY`` from the second-last to the last cycle / RMS force [-]
+    (the RMS no smaller than ``force_floor`` [N/m], as in :func:`impulse_pressure_error`).
 
     NaN unless the run holds at least three whole cycles of an integer number of steps.
     """
@@ -204,7 +210,7 @@ def periodicity_error(flow: FlowResult, steps_per_cycle: float | None) -> float:
         return float("nan")
     force = flow.force_x + 1j * flow.force_y
     last, before = force[-n:], force[-2 * n:-n]
-    scale = _rms(last)
+    scale = max(_rms(last), force_floor)
     return _rms(last - before) / scale if scale > 0 else 0.0
 
 
@@ -225,15 +231,17 @@ def half_cycle_shift(values: FloatArray) -> FloatArray:
     return np.asarray(np.real(np.fft.ifft(np.fft.fft(values) * np.exp(1j * np.pi * k))))
 
 
-def symmetry_error(flow: FlowResult, steps_per_cycle: float | None) -> float:
+def symmetry_error(flow: FlowResult, steps_per_cycle: float | None,
+                   force_floor: float = 0.0) -> float:
     """RMS of ``F(t + T/2) - conj(F(t))`` over the last cycle / RMS ``|F|``, ``F = X + iY``
-    [-]; NaN unless the run holds at least three whole cycles of an integer number of steps."""
+    [-] (the RMS no smaller than ``force_floor`` [N/m]); NaN unless the run holds at least
+    three whole cycles of an integer number of steps."""
     n = _whole_cycle(steps_per_cycle, flow.time.size)
     if n is None:
         return float("nan")
     x, y = flow.force_x[-n:], flow.force_y[-n:]
     mirrored = half_cycle_shift(x) + 1j * half_cycle_shift(y) - (x - 1j * y)
-    scale = _rms(x + 1j * y)
+    scale = max(_rms(x + 1j * y), force_floor)
     return _rms(mirrored) / scale if scale > 0 else 0.0
 
 
@@ -280,17 +288,19 @@ class FlowChecks:
 
 
 def flow_checks(recorder: CheckRecorder, flow: FlowResult, density: float,
-                steps_per_cycle: float | None, power_balance: float = float("nan")
-                ) -> FlowChecks:
+                steps_per_cycle: float | None, power_balance: float = float("nan"),
+                force_floor: float = 0.0) -> FlowChecks:
     """Evaluate every check from a finished run and the recorder that observed it
-    (``power_balance`` from :func:`power_balance_error`, which needs the metrics' cycles)."""
+    (``power_balance`` from :func:`power_balance_error`, which needs the metrics' cycles;
+    ``force_floor`` [N/m] as in :func:`impulse_pressure_error`, also for the periodicity and
+    the symmetry)."""
     nan = float("nan")
     return FlowChecks(
-        impulse_pressure=impulse_pressure_error(recorder, flow, density),
+        impulse_pressure=impulse_pressure_error(recorder, flow, density, force_floor),
         kutta=max(recorder.kutta) if recorder.kutta else nan,
         kelvin=kelvin_error(recorder, flow),
         vortex_speed=max(recorder.speed_ratio) if recorder.speed_ratio else nan,
-        periodicity=periodicity_error(flow, steps_per_cycle),
-        symmetry=symmetry_error(flow, steps_per_cycle),
+        periodicity=periodicity_error(flow, steps_per_cycle, force_floor),
+        symmetry=symmetry_error(flow, steps_per_cycle, force_floor),
         power_balance=power_balance,
     )

@@ -74,7 +74,12 @@ from caudal.quantities import CHECKS
 from caudal.simulation.build import sampled_steps
 from caudal.simulation.metrics import coefficients, power_scale
 
-__all__ = ["TOLERANCES", "HINTS", "recorder_for", "check_flow", "check_value", "power_balance"]
+__all__ = ["TOLERANCES", "HINTS", "recorder_for", "check_flow", "check_value", "power_balance",
+           "ROUND_OFF"]
+
+ROUND_OFF = 1e-9
+"""Loads below this fraction of the dynamic-pressure load ``rho U^2 c / 2`` [N/m] are round-off
+to the impulse-pressure, periodicity and symmetry checks (a foil that does not move)."""
 
 TOLERANCES: dict[str, float] = {
     "impulse_pressure": 0.75,
@@ -136,8 +141,9 @@ def check_flow(case: Case, flow: FlowResult, recorder: CheckRecorder,
     caudal.errors.DivergenceError
         Naming the first check beyond its tolerance, its value and the tolerance.
     """
+    floor = ROUND_OFF * 0.5 * case.fluid.density * case.fluid.speed**2 * case.foil.chord
     values = flow_checks(recorder, flow, case.fluid.density, case.numerics.steps_per_cycle,
-                         power_balance(case, flow) if balance else float("nan"))
+                         power_balance(case, flow) if balance else float("nan"), floor)
     for name, value in values.as_dict().items():
         check_value(name, value)
     return values

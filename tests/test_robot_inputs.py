@@ -1,0 +1,72 @@
+"""Hostile robot inputs (issue 29): drag tables that are not UTF-8 text, a byte-order mark,
+inline tables of scalars; each either read as meant or refused in one line naming the key."""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+import pytest
+import tomli_w
+
+from caudal.cli import main
+from caudal.config.parse import case_from_dict
+from caudal.config.robot import read_drag_table
+from caudal.errors import CaseError
+
+TABLE = "speed [m/s],drag [N]\n0.1,0.002\n0.5,0.05\n1.0,0.2\n"
+PNG = bytes.fromhex("89504e470d0a1a0a0000000d49484452") + bytes(range(256))
+
+
+def _case(drag_table: object) -> dict[str, object]:
+    return {"foil": {"span": 0.15},
+            "motion": {"frequency": 1.5, "theta0_deg": 15.0, "h0": 0.01},
+            "robot": {"drag_table": drag_table}}
+
+
+@pytest.mark.parametrize("encoding", ["utf-8", "utf-8-sig"])
+def test_a_utf8_table_is_read_with_or_without_a_byte_order_mark(tmp_path: Path,
+                                                                encoding: str) -> None:
+    """A spreadsheet's "CSV UTF-8" starts with a byte-order mark: the same numbers as plain
+    UTF-8 (it was a column named '\\ufeffspeed [m/s]')."""
+    path = tmp_path / "drag.csv"
+    path.write_text("# measured in the tank\n" + TABLE, encoding=encoding)
+    assert read_drag_table(path) == {"speed": [0.1, 0.5, 1.0], "drag": [0.002, 0.05, 0.2]}
+
+
+def _xlsx(path: Path) -> None:
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("[Content_Types].xml", "<Types/>")
+        z.writestr("xl/worksheets/sheet1.xml", "<worksheet/>")
+
+
+@pytest.mark.parametrize("write", [
+    lambda p: p.write_text(TABLE, encoding="utf-16"),
+    lambda p: p.write_bytes(b"# mesur\xe9 \xe0 1 m/s\n" + TABLE.encode()),  # latin-1 comment
+    _xlsx,
+    lambda p: p.write_bytes(PNG),
+    lambda p: p.write_bytes(bytes([0, 255, 13, 10] * 64)),
+], ids=["utf-16", "latin-1", "xlsx", "png", "bytes"])
+def test_a_table_that_is_not_utf8_text_exits_2_naming_the_key(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], write: object) -> None:
+    path = tmp_path / "drag.csv"
+    write(path)  # type: ignore[operator]
+    (tmp_path / "case.toml").write_text(tomli_w.dumps(_case("drag.csv")))
+    assert main(["run", str(tmp_path / "case.toml"), "--out", str(tmp_path / "out"),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("caudal: error: robot.drag_table: ") and err.count("\n") == 1
+    assert "Traceback" not in err and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(("table", "key"), [
+    ({"speed": 1.0, "drag": 0.14}, "robot.drag_table.speed"),
+    ({"speed": [0.5, 1.0], "drag": None}, "robot.drag_table.drag"),
+    ({"speed": "0.5, 1.0", "drag": [0.1, 0.2]}, "robot.drag_table.speed"),
+    ({"speed": [0.5, None], "drag": [0.1, 0.2]}, "robot.drag_table.speed"),
+    (None, "robot.drag_table"),
+])
+def test_an_inline_table_of_scalars_is_refused_naming_the_key(table: object, key: str) -> None:
+    with pytest.raises(CaseError) as info:
+        case_from_dict(_case(table))
+    assert info.value.key == key
