@@ -6,7 +6,6 @@ what is left out. Checked through ``caudal run`` (printout and summary.json) and
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import pytest

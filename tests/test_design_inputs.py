@@ -6,6 +6,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import json
+import math
 import os
 import subprocess
 import sys
@@ -16,9 +17,10 @@ from typing import Any
 
 import pytest
 
-from caudal.design import parse_design, run_design
+from caudal.cli import main
+from caudal.design import load_design, parse_design, run_design
 from caudal.design.search import best, evaluate
-from caudal.errors import NoFeasibleDesignError
+from caudal.errors import CaseError, CaudalError, InputError, NoFeasibleDesignError
 
 ROOT = Path(__file__).resolve().parent.parent
 CHEAP = {"steps_per_cycle": 32, "cycles": 3, "average_cycles": 1}
@@ -108,3 +110,89 @@ def test_a_confirmed_objective_of_zero_is_zero(tmp_path: Path) -> None:
     assert outcome.confirmed == (0.0,)
     summary = json.loads((tmp_path / "d" / "best" / "summary.json").read_text())
     assert summary["h0"] == 0.0
+
+
+ROBOT = {"base": "robot.toml", "variables": {"motion.frequency": [2.0, 18.0]},
+         "objectives": {"maximize": "range"}}
+
+
+@pytest.mark.parametrize(("change", "key", "words"), [
+    ({"variables": {"motion.theta0_deg": [5.0, math.inf]}}, "motion.theta0_deg", "finite"),
+    ({"variables": {"motion.theta0_deg": {"low": 5.0, "high": math.nan}}}, "motion.theta0_deg",
+     "finite"),
+    ({"variables": {"motion.theta0_deg": {"low": 5.0, "high": 9.0, "log": "false"}}},
+     "motion.theta0_deg.log", "true or false"),
+    ({"variables": {"motion.theta0_deg": {"choices": 5.0}}}, "motion.theta0_deg", "list"),
+    ({"variables": {"motion.theta0_deg": {"choices": "re"}}}, "motion.theta0_deg", "list"),
+    ({"variables": {"motion.frequency": [-1.0, 2.0]}}, "motion.frequency", "bound -1.0"),
+    ({"constraints": {"C_T": ">= 1.2.3"}}, "constraints.C_T", "finite number"),
+    ({"constraints": {"C_T": ">= e"}}, "constraints.C_T", "finite number"),
+    ({"constraints": {"C_T": "<= -"}}, "constraints.C_T", "finite number"),
+    ({"constraints": {"C_T": 5}}, "constraints.C_T", "finite number"),
+    ({"constraints": {"warp": ">= 1"}}, "constraints.warp", "no output named 'warp'"),
+    ({"objectives": {"maximize": "warp"}}, "objectives.maximize", "no output named"),
+    ({"objectives": {"maximize": "amplitude"}}, "objectives.maximize", "Y1_amplitude"),
+    ({"objectives": {"maximize": {"name": "C_T"}}}, "objectives.maximize", "must name"),
+    ({"objectives": {"maximize": 5}}, "objectives.maximize", "must name"),
+    ({"objectives": {"maximize": True}}, "objectives.maximize", "must name"),
+    ({"objectives": {"maximize": []}}, "objectives.maximize", "must name"),
+    ({"objectives": {"maximize": "C_T", "minimize": "C_T"}}, "objectives", "twice"),
+    ({"objectives": {"maximize": "range"}}, "objectives.maximize", "robot.battery_capacity"),
+    ({"objectives": {"minimize": "battery.power"}}, "objectives.minimize", "[drive.sway]"),
+    ({"search": {"polish": "no"}}, "search.polish", "true or false"),
+    ({"search": {"batch": True}}, "search.batch", "integer"),
+    ({"search": {"trials": 10**9}}, "search.trials", "integer from 2 to 100000"),
+    ({"search": {"trials": 2.5}}, "search.trials", "integer"),
+])
+def test_design_file_entries_are_checked_before_any_work(change: dict[str, Any], key: str,
+                                                         words: str) -> None:
+    with pytest.raises(CaseError) as info:
+        parse_design(_design(**change))
+    assert info.value.key == key and words in info.value.message
+
+
+def test_a_speed_dependent_motion_on_a_self_propelled_base_is_refused() -> None:
+    """motion.st_te on a self-propelled robot: every point would fail; refused before work."""
+    with pytest.raises(CaseError) as info:
+        parse_design(ROBOT | {"variables": {"motion.st_te": [0.2, 0.4]}}, ROOT / "examples")
+    assert info.value.key == "motion.st_te"
+    assert parse_design(ROBOT, ROOT / "examples").objectives[0].name == "range"
+
+
+def test_the_command_refuses_a_bad_design_file_with_exit_2_and_no_folder(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import tomli_w
+
+    (tmp_path / "d.toml").write_text(tomli_w.dumps(_design(objectives={"maximize": "warp"})))
+    assert main(["design", str(tmp_path / "d.toml"), "--out", str(tmp_path / "out"),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("caudal: error: objectives.maximize: no output named 'warp'")
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(("call", "words"), [
+    (lambda d, out: load_design(None), "a design file is a path"),  # type: ignore[arg-type]
+    (lambda d, out: run_design(None, out), "needs a Design"),  # type: ignore[arg-type]
+    (lambda d, out: run_design(d, out, jobs="2"), "jobs = '2'"),  # type: ignore[arg-type]
+    (lambda d, out: run_design(d, out, trials=2.5), "trials = 2.5"),  # type: ignore[arg-type]
+    (lambda d, out: run_design(d, out, trials=0), "trials = 0"),
+    (lambda d, out: run_design(d, out, trials=True), "trials = True"),
+])
+def test_the_python_api_refuses_bad_arguments_before_any_work(tmp_path: Path, call: Any,
+                                                              words: str) -> None:
+    with pytest.raises(CaudalError) as info:
+        call(parse_design(_design()), tmp_path / "out")
+    assert words in str(info.value)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_users_file_in_best_is_refused_before_the_search(tmp_path: Path) -> None:
+    folder = tmp_path / "d"
+    (folder / "best").mkdir(parents=True)
+    (folder / ".caudal-design").write_text("caudal design folder\n")
+    (folder / "best" / "notes.txt").write_text("mine")
+    with pytest.raises(InputError):
+        run_design(parse_design(_design()), folder, jobs=1)
+    assert not (folder / "store").exists()
+    assert (folder / "best" / "notes.txt").read_text() == "mine"

@@ -28,13 +28,14 @@ def _executor(args: argparse.Namespace) -> Any:
 def _design(args: argparse.Namespace) -> int:
     from caudal.design import load_design, run_design
     from caudal.design.search import Evaluation
+    from caudal.design.spec import MAX_TRIALS
 
     design = load_design(args.design)
     out = Path(args.out) if args.out else Path("results") / args.design.stem
-    if args.trials is not None and args.trials < 2:
+    if args.trials is not None and not 2 <= args.trials <= MAX_TRIALS:
         from caudal.errors import InputError
 
-        raise InputError(f"--trials = {args.trials}: must be >= 2")
+        raise InputError(f"--trials = {args.trials}: must be from 2 to {MAX_TRIALS}")
     names = ", ".join(o.name for o in design.objectives)
     quiet = args.no_progress
 

@@ -36,7 +36,7 @@ from caudal.design.search import (
     search,
     why_infeasible,
 )
-from caudal.design.spec import Design, resolve_output
+from caudal.design.spec import MAX_TRIALS, Design, resolve_output
 from caudal.errors import InputError, NoFeasibleDesignError
 from caudal.files import atomic_write_text, check_target_folder, write_json
 
@@ -145,6 +145,20 @@ def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
     return points, [f.objectives[0] if f.objectives else math.nan for f in full]
 
 
+def _check_arguments(design: Any, out_dir: Any, jobs: Any, trials: Any) -> None:
+    """run_design's arguments, as the command checks its options (InputError, not TypeError)."""
+    if not isinstance(design, Design):
+        raise InputError(f"run_design needs a Design (load_design or parse_design), not "
+                         f"{type(design).__name__}")
+    if not isinstance(out_dir, str | Path):
+        raise InputError(f"the design folder must be a path (got {type(out_dir).__name__})")
+    for name, value, low in (("jobs", jobs, 1), ("trials", trials, 2)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                  or not low <= value <= MAX_TRIALS):
+            raise InputError(f"{name} = {value!r}: must be an integer from {low} to "
+                             f"{MAX_TRIALS}")
+
+
 def run_design(design: Design, out_dir: str | Path, *, jobs: int | None = None,
                executor: Any = None, trials: int | None = None,
                report: Callable[[Evaluation], None] | None = None) -> DesignOutcome:
@@ -168,11 +182,18 @@ def run_design(design: Design, out_dir: str | Path, *, jobs: int | None = None,
     ------
     caudal.errors.NoFeasibleDesignError
         When no evaluation meets the constraints (``evaluations.csv`` is written first).
+    caudal.errors.InputError
+        Before any work: arguments of the wrong type or range (``jobs``, ``trials``), a folder
+        that is not caudal's, a ``best/`` in it holding files of yours.
     """
+    from caudal.output.runfolder import check_output_dir
     from caudal.sweep import LocalPool
 
+    _check_arguments(design, out_dir, jobs, trials)
     start = time.perf_counter()
     folder = check_target_folder(out_dir, _replaceable)
+    if (folder / "best").exists():  # a user's file there is refused now, not after the search
+        check_output_dir(folder / "best")
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write_text(folder / MARKER, "caudal design folder\n")
     spec = LocalPool(jobs) if executor is None else executor

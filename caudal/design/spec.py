@@ -36,14 +36,17 @@ from typing import Any
 from caudal.config.load import read_case_file
 from caudal.config.overrides import apply_values, key_of
 from caudal.config.parse import case_from_dict
+from caudal.design.names import check_output
 from caudal.errors import CaseError
 
 __all__ = ["Variable", "Objective", "Constraint", "Search", "Design", "parse_design",
-           "load_design", "resolve_output", "TOP_LEVEL"]
+           "load_design", "resolve_output", "TOP_LEVEL", "MAX_TRIALS"]
 
 TOP_LEVEL = ("base", "variables", "objectives", "constraints", "search")
 """Entries a design file may have."""
 _OPERATOR = re.compile(r"^\s*(>=|<=)\s*([-+0-9.eE]+)\s*$")
+MAX_TRIALS = 100_000
+"""Most evaluations a design's search may ask for (as many as a sweep's points)."""
 
 
 @dataclass(frozen=True)
@@ -115,18 +118,37 @@ class Design:
     """Where the base case's relative file names (``robot.drag_table``) are read from."""
 
 
+def _bool(where: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise CaseError(where, f"must be true or false (got {value!r})")
+    return value
+
+
+def _bound(key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise CaseError(key, f"bounds must be two finite numbers, low < high (got {value!r})")
+    return float(value)
+
+
 def _variable(key: str, spec: Any) -> Variable:
     if not (key.startswith(("motion.", "foil.", "joints.", "drive.", "robot.", "fluid."))):
         raise CaseError(key, "a design variable must be a case key (motion.*, foil.*, joints.*, "
-                        "drive.*, robot.*)")
+                        "drive.*, robot.*, fluid.*)")
     k = key_of(key) if not key.startswith("joints.") else None
     if isinstance(spec, Mapping):
+        unknown = set(spec) - {"low", "high", "log", "choices"}
+        if unknown:
+            raise CaseError(f"{key}.{sorted(unknown)[0]}", "unknown entry; allowed: low, high, "
+                            "log, or choices")
         if "choices" in spec:
+            if not isinstance(spec["choices"], list):
+                raise CaseError(key, f"choices must be a list (got {spec['choices']!r})")
             choices = tuple(spec["choices"])
             if len(choices) < 2:
                 raise CaseError(key, "needs at least two choices")
             return Variable(key, choices=choices)
-        low, high, log = spec.get("low"), spec.get("high"), bool(spec.get("log", False))
+        low, high = spec.get("low"), spec.get("high")
+        log = _bool(f"{key}.log", spec.get("log", False))
     elif isinstance(spec, list) and len(spec) == 2 and all(
             isinstance(v, int | float) and not isinstance(v, bool) for v in spec):
         low, high, log = spec[0], spec[1], False
@@ -134,11 +156,12 @@ def _variable(key: str, spec: Any) -> Variable:
         return Variable(key, choices=tuple(spec))
     else:
         raise CaseError(key, "must be [low, high], a list of choices, or {low, high, log}")
-    if not (isinstance(low, int | float) and isinstance(high, int | float) and low < high):
+    low, high = _bound(key, low), _bound(key, high)
+    if not low < high:
         raise CaseError(key, f"bounds must be two numbers, low < high (got {low!r}, {high!r})")
     if log and low <= 0:
         raise CaseError(key, "log bounds must be > 0")
-    return Variable(key, float(low), float(high), log, bool(k is not None and k.type is int))
+    return Variable(key, low, high, log, bool(k is not None and k.type is int))
 
 
 def _objectives(table: Any) -> tuple[Objective, ...]:
@@ -147,12 +170,19 @@ def _objectives(table: Any) -> tuple[Objective, ...]:
                         "two names for a Pareto front)")
     out = []
     for sense, names in table.items():
-        for name in ([names] if isinstance(names, str) else list(names)):
-            if not isinstance(name, str):
+        if not isinstance(names, str | list) or not names:
+            raise CaseError(f"objectives.{sense}", f"must name an output or a list of two (got "
+                            f"{names!r})")
+        for name in ([names] if isinstance(names, str) else names):
+            if not isinstance(name, str) or not name.strip():
                 raise CaseError(f"objectives.{sense}", f"must name outputs (got {name!r})")
             out.append(Objective(name, sense == "maximize"))
     if len(out) > 2:
         raise CaseError("objectives", f"at most two objectives (got {len(out)})")
+    flat = [o.name.replace(".", "_") for o in out]
+    if len(set(flat)) < len(flat):
+        raise CaseError("objectives", f"{out[0].name!r} is named twice (a front needs two "
+                        "different outputs)")
     return tuple(out)
 
 
@@ -163,11 +193,15 @@ def _constraints(table: Any) -> tuple[Constraint, ...]:
         raise CaseError("constraints", 'must be a table, e.g. "speed" = ">= 0.4"')
     out = []
     for name, text in table.items():
-        m = _OPERATOR.match(str(text))
-        if not m:
-            raise CaseError(f"constraints.{name}", f'must be ">= number" or "<= number" (got '
-                            f"{text!r})")
-        out.append(Constraint(str(name), m.group(1) == ">=", float(m.group(2))))
+        m = _OPERATOR.match(text) if isinstance(text, str) else None
+        try:
+            value = float(m.group(2)) if m else math.nan
+        except ValueError:
+            value = math.nan
+        if m is None or not math.isfinite(value):
+            raise CaseError(f"constraints.{name}", f'must be ">= number" or "<= number" with a '
+                            f"finite number (got {text!r})")
+        out.append(Constraint(str(name), m.group(1) == ">=", value))
     return tuple(out)
 
 
@@ -181,9 +215,14 @@ def _search(table: Any) -> Search:
         if name not in allowed:
             raise CaseError(f"search.{name}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
     values = dict(table)
-    for name, low in (("trials", 2), ("batch", 1), ("seed", 0)):
-        if name in values and not (isinstance(values[name], int) and values[name] >= low):
-            raise CaseError(f"search.{name}", f"must be an integer >= {low}")
+    for name, low, high in (("trials", 2, MAX_TRIALS), ("batch", 1, MAX_TRIALS),
+                            ("seed", 0, 2**32 - 1)):
+        value = values.get(name, low)
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise CaseError(f"search.{name}", f"must be an integer from {low} to {high} (got "
+                            f"{value!r})")
+    if "polish" in values:
+        _bool("search.polish", values["polish"])
     if "numerics" in values:
         if not isinstance(values["numerics"], Mapping):
             raise CaseError("search.numerics", "must be a table of [numerics] keys")
@@ -224,12 +263,33 @@ def parse_design(data: Mapping[str, Any], base_dir: str | Path = ".") -> Design:
                     _search(data.get("search")), folder)
     search_numerics = {f"numerics.{k}": v for k, v in design.search.numerics.items()}
     for extra in ({}, search_numerics):  # the base case, and with the search's numerics
-        case_from_dict(apply_values(base, extra), folder)
+        case = case_from_dict(apply_values(base, extra), folder)
+    _check_values(design, folder)
+    for o in design.objectives:
+        check_output(o.name, f"objectives.{'maximize' if o.maximize else 'minimize'}", case)
+    for c in design.constraints:
+        check_output(c.name, f"constraints.{c.name}", case)
     return design
+
+
+def _check_values(design: Design, folder: Path) -> None:
+    """Each variable's bounds (or each choice), the others at the base case's values, make a
+    valid case: a bound no case may take is refused before any work, naming the variable."""
+    for v in design.variables:
+        for value in v.choices or (v.low, v.high):
+            if v.integer and isinstance(value, float):
+                value = int(round(value))
+            try:
+                case_from_dict(apply_values(design.base, {v.key: value}), folder)
+            except CaseError as exc:
+                what = "the choice" if v.choices else "the bound"
+                raise CaseError(v.key, f"{what} {value!r} makes no valid case: {exc}") from None
 
 
 def load_design(path: str | Path) -> Design:
     """Read and validate a design file (a relative ``base`` is read next to it)."""
+    if not isinstance(path, str | Path):
+        raise CaseError("<file>", f"a design file is a path (got {type(path).__name__})")
     path = Path(path)
     return parse_design(read_case_file(path), path.parent)
 
