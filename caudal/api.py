@@ -43,15 +43,26 @@ PLOT_KINDS = ("forces", "actuator_power", "wake")
 # --------------------------------------------------------------------------------------------
 
 
-def _section_of(name: str) -> str:
-    """The case section of a key name (key names are unique across sections)."""
+def _sections() -> dict[str, Mapping[str, Any]]:
+    """Every section whose keys may be given by name: the schema's and ``robot``."""
+    from caudal.config.robot import ROBOT_KEYS
     from caudal.config.schema import SCHEMA
+
+    return {**SCHEMA, "robot": ROBOT_KEYS}
+
+
+def _section_of(name: str) -> str:
+    """The case section of a key name; a name two sections share (``mass``: foil and robot) is
+    refused, listing its dotted names."""
     from caudal.errors import CaseError
 
-    sections = [s for s, keys in SCHEMA.items() if name in keys]
+    sections = [s for s, keys in _sections().items() if name in keys]
     if not sections:
-        known = ", ".join(sorted(k for keys in SCHEMA.values() for k in keys))
+        known = ", ".join(sorted({k for keys in _sections().values() for k in keys}))
         raise CaseError(name, f"unknown case key; known keys: {known}")
+    if len(sections) > 1:
+        raise CaseError(name, "ambiguous case key: give "
+                        + " or ".join(f"{s}.{name}" for s in sections))
     return sections[0]
 
 
@@ -65,9 +76,12 @@ def make_case(data: Mapping[str, Any] | str | Path | Case | None = None, /,
         Nested sections as in a case file (``{"motion": {"st_te": 0.25}}``), the path of a
         TOML case file, an existing case, or None for the embedded default case.
     **keywords
-        Case keys by name (``st_te=0.25``, ``cycles=3``; each name belongs to one section), by
+        Case keys by name (``st_te=0.25``, ``cycles=3``, ``drag_area=1e-3``; a name two
+        sections share, ``mass`` of ``foil`` and ``robot``, is refused: give it dotted), by
         dotted name (``**{"motion.st_te": 0.25}``), or whole sections (``motion={...}``,
-        ``joints={"yaw": {"mode": "free"}}``, ``drive={"sway": {...}}``).
+        ``robot={...}``, ``joints={"yaw": {"mode": "free"}}``, ``drive={"sway": {...}}``). A
+        relative ``robot.drag_table`` of a case file is read next to the file, as ``caudal run``
+        reads it.
         A key of an exclusive group replaces the other keys of its group, as ``--set`` does
         (``frequency=1.0`` replaces a ``st_te`` given in ``data``).
 
@@ -88,10 +102,12 @@ def make_case(data: Mapping[str, Any] | str | Path | Case | None = None, /,
     from caudal.config.parse import case_from_dict
     from caudal.errors import CaseError
 
+    folder = None  # where a relative robot.drag_table is read, as caudal run reads it
     if isinstance(data, Case):
         base: dict[str, Any] = data.to_dict()
     elif isinstance(data, str | Path):
         base = read_case_file(data)
+        folder = Path(data).parent
     elif data is None or isinstance(data, Mapping):
         base = {k: dict(v) if isinstance(v, Mapping) else v for k, v in (data or {}).items()}
     else:
@@ -100,7 +116,7 @@ def make_case(data: Mapping[str, Any] | str | Path | Case | None = None, /,
     values: dict[str, Any] = {}
     for name, value in keywords.items():
         values.update(_keyword_values(name, value))
-    return case_from_dict(apply_values(base, values))
+    return case_from_dict(apply_values(base, values), folder)
 
 
 TABLES_OF_TABLES = ("joints", "drive")
@@ -110,13 +126,13 @@ TABLES_OF_TABLES = ("joints", "drive")
 def _keyword_values(name: str, value: Any) -> dict[str, Any]:
     """``{"section.key": value}`` of one keyword of :func:`make_case`."""
     from caudal.config.keys import typename
-    from caudal.config.schema import SCHEMA
     from caudal.errors import CaseError
 
-    if name in SCHEMA or name in TABLES_OF_TABLES:
+    sections = _sections()
+    if name in sections or name in TABLES_OF_TABLES:
         if not isinstance(value, Mapping):
             raise CaseError(name, f"must be a table of keys (got {typename(value)})")
-        if name in SCHEMA:
+        if name in sections:
             return {f"{name}.{k}": v for k, v in value.items()}
         out: dict[str, Any] = {}
         for joint, table in value.items():

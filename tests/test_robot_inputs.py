@@ -70,3 +70,36 @@ def test_an_inline_table_of_scalars_is_refused_naming_the_key(table: object, key
     with pytest.raises(CaseError) as info:
         case_from_dict(_case(table))
     assert info.value.key == key
+
+
+def test_the_api_reads_a_relative_drag_table_next_to_the_case_file(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """caudal.run("sub/case.toml") reads sub/drag.csv, as caudal run does (it read ./drag.csv,
+    relative to the working directory)."""
+    from caudal.api import make_case
+    from caudal.config.load import load_case
+
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "drag.csv").write_text(TABLE)
+    (tmp_path / "drag.csv").write_text("speed,drag\n0,0\n9,9\n")  # the wrong one
+    (tmp_path / "sub" / "case.toml").write_text(tomli_w.dumps(_case("drag.csv")))
+    monkeypatch.chdir(tmp_path)
+    case = make_case("sub/case.toml")
+    assert case.robot is not None and case.robot.drag_speed == (0.1, 0.5, 1.0)
+    assert case == load_case(tmp_path / "sub" / "case.toml")
+
+
+def test_the_api_takes_robot_keys_by_name_and_refuses_an_ambiguous_one() -> None:
+    """robot={...} and drag_area=... are the robot's keys (they were unknown); mass is a key of
+    foil and of robot: refused, naming both (it silently set foil.mass)."""
+    from caudal.api import make_case
+
+    base = _case(None) | {"robot": {"drag_area": 1e-3}}
+    case = make_case(base, robot={"mass": 0.3, "battery_capacity": 10.0}, drag_area=2e-3)
+    assert case.robot is not None
+    assert (case.robot.mass, case.robot.battery_capacity, case.robot.drag_area) == (
+        0.3, 10.0, 2e-3)
+    with pytest.raises(CaseError) as info:
+        make_case(base, mass=0.3)
+    assert info.value.key == "mass" and "foil.mass or robot.mass" in info.value.message
+    assert make_case(base, **{"robot.mass": 0.3}).robot.mass == 0.3  # type: ignore[union-attr]
