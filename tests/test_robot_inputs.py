@@ -103,3 +103,35 @@ def test_the_api_takes_robot_keys_by_name_and_refuses_an_ambiguous_one() -> None
         make_case(base, mass=0.3)
     assert info.value.key == "mass" and "foil.mass or robot.mass" in info.value.message
     assert make_case(base, **{"robot.mass": 0.3}).robot.mass == 0.3  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize("self_propelled", [False, True])
+def test_a_speed_outside_the_drag_table_exits_2_before_any_run(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+        self_propelled: bool) -> None:
+    """Issue 29 (low): fluid.speed (or a self-propelled robot's first guess) outside the drag
+    table was exit 3 after a run; now exit 2 naming fluid.speed, and no flow is computed."""
+    import caudal.simulation.run as run_module
+
+    def no_flow(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a flow was computed")
+
+    monkeypatch.setattr(run_module, "_flow_of", no_flow)
+    data = _case({"speed": [0.1, 0.5], "drag": [0.002, 0.05]}) | {"fluid": {"speed": 1.0}}
+    data["robot"] = {**data["robot"], "self_propelled": self_propelled}  # type: ignore[dict-item]
+    (tmp_path / "case.toml").write_text(tomli_w.dumps(data))
+    assert main(["run", str(tmp_path / "case.toml"), "--out", str(tmp_path / "out"),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("caudal: error: fluid.speed: 1 m/s is outside robot.drag_table")
+
+
+def test_span_control_with_strips_is_refused() -> None:
+    """span_control places the lifting line's 3-D correction; strips have none (it was
+    silently ignored)."""
+    data = {"foil": {"span": 0.15},
+            "physics": {"finite_span": "strip", "span_control": "three_quarter"}}
+    with pytest.raises(CaseError) as info:
+        case_from_dict(data)
+    assert info.value.key == "physics.span_control"
+    case_from_dict({"foil": {"span": 0.15}, "physics": {"finite_span": "strip"}})

@@ -25,7 +25,7 @@ from caudal.config.joints import (
 from caudal.config.keys import coerce, show, typename
 from caudal.config.model import Case, CaseMotion, Fluid, Foil, Numerics, Physics
 from caudal.config.motors import drive_from_dict
-from caudal.config.robot import SPEED_DEPENDENT_MOTION, Robot, robot_from_dict
+from caudal.config.robot import SPEED_DEPENDENT_MOTION, Robot, check_drag_speed, robot_from_dict
 from caudal.config.schema import (
     GROUPS,
     MIN_STEPS_PER_CYCLE,
@@ -273,17 +273,20 @@ def case_from_dict(data: Mapping[str, Any], base: Path | None = None) -> Case:
     )
     robot = None if robot_data is None else robot_from_dict(robot_data, base)
     if robot is not None:
-        _check_robot(robot, foil, kind, data.get("motion", {}))
+        _check_robot(robot, foil, kind, data.get("motion", {}), fluid.speed)
     return Case(fluid, foil, motion, numerics, motion_keys, drive, joints, physics, robot)
 
 
-def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str, Any]) -> None:
-    """A robot needs the fin's span; a self-propelled one a motion that does not depend on the
-    forward speed it is to find."""
+def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str, Any],
+                 speed: float) -> None:
+    """A robot needs the fin's span, a prescribed forward speed ``speed`` [m/s] inside its drag
+    table; a self-propelled one a motion that does not depend on the forward speed it is to
+    find."""
     if foil.span is None:
         raise CaseError("robot", "needs foil.span (the fin's span): the whole fin's thrust is "
                         "what drives the body")
-    if not robot.self_propelled:
+    if not robot.self_propelled:  # (a self-propelled robot's first guess: self_propel checks)
+        check_drag_speed(robot, speed)
         return
     if kind != "harmonic":
         raise CaseError("robot.self_propelled", 'needs motion.kind = "harmonic"')
@@ -324,6 +327,10 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
     elif foil.planform != "rectangular":
         raise CaseError("physics.finite_span", '"strip" (the 2-D section times the span) takes '
                         f'foil.planform = "rectangular", not {show(foil.planform)}')
+    elif "span_control" in data.get("physics", {}) and physics.span_control != "line":
+        raise CaseError("physics.span_control", 'is the lifting line\'s; "strip" sections have '
+                        'no 3-D correction to place (remove it, or finite_span = '
+                        '"lifting_line")')
     return replace(physics, finite_span=model)
 
 

@@ -19,7 +19,7 @@ from caudal.config.keys import BOOL, NON_NEGATIVE, POSITIVE, Check, Key, coerce,
 from caudal.errors import CaseError
 
 __all__ = ["ROBOT_KEYS", "Robot", "robot_from_dict", "robot_to_dict", "read_drag_table",
-           "SPEED_DEPENDENT_MOTION"]
+           "check_drag_speed", "SPEED_DEPENDENT_MOTION"]
 
 _TABLE = Check(lambda v: True, "a CSV path or {speed = [...], drag = [...]}")
 
@@ -157,6 +157,21 @@ def robot_from_dict(section: Any, base: Path | None = None) -> Robot:
         raise CaseError("robot.self_propelled", "needs the body's drag: robot.drag_area or "
                         "robot.drag_table")
     return robot
+
+
+def check_drag_speed(robot: Robot, speed: float) -> None:
+    """Refuse a forward speed ``speed`` [m/s] outside the robot's drag table (nothing is
+    extrapolated), before any run.
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        ``fluid.speed``, with the table's speeds.
+    """
+    if robot.drag_speed is not None and not robot.drag_speed[0] <= speed <= robot.drag_speed[-1]:
+        raise CaseError("fluid.speed", f"{speed:g} m/s is outside robot.drag_table's speeds "
+                        f"({robot.drag_speed[0]:g} to {robot.drag_speed[-1]:g} m/s; nothing is "
+                        "extrapolated): extend the table or change the speed")
 
 
 def robot_to_dict(robot: Robot) -> dict[str, Any]:

@@ -31,7 +31,7 @@ from scipy.optimize import brentq
 
 from caudal.config.model import Case
 from caudal.config.overrides import update_case
-from caudal.config.robot import Robot
+from caudal.config.robot import Robot, check_drag_speed
 from caudal.errors import DivergenceError, SelfPropulsionError
 
 __all__ = ["body_drag", "battery", "self_propel", "TOLERANCE", "STEP", "STEPS", "GRAVITY",
@@ -178,9 +178,9 @@ class _Search:
         """(T - D, T, D) [N] at ``speed``."""
         robot = self.case.robot
         assert robot is not None
+        drag = body_drag(robot, speed, self.case.fluid.density)  # outside the table: no run
         thrust = _whole_fin_thrust(self.at(speed))
         assert thrust is not None
-        drag = body_drag(robot, speed, self.case.fluid.density)
         return thrust - drag, thrust, drag
 
 
@@ -223,7 +223,11 @@ def self_propel(case: Case, run: Callable[[Case], Any]) -> tuple[Any, dict[str, 
     ------
     caudal.errors.SelfPropulsionError
         When no speed in the bracket balances (see :func:`_bracket`).
+    caudal.errors.CaseError
+        ``fluid.speed``, the first guess, outside the robot's drag table (before any run).
     """
+    assert case.robot is not None
+    check_drag_speed(case.robot, case.fluid.speed)  # the first guess, before any run
     search = _Search(case, run)
     lo, hi = _bracket(search, case.fluid.speed)
     speed = lo
