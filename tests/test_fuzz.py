@@ -5,6 +5,8 @@ written; never a traceback (issue 12). To stay fast, the case fuzzing stops at t
 the simulation would start (the run itself is exercised by a few cheap cases at the end). Issue
 22 adds the joints and drive tables, sections that are no table, a byte-order mark, fast and
 wide motions in the cheap runs (whose efficiency must lie in [0, 1]) and the issue's own inputs.
+Issue 29 adds the robot section, drag tables in several encodings, design files, and cheap robot
+runs whose battery table must hold only what means something.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from caudal.cli import main
 from caudal.config.joints import JOINT_SCHEMA
 from caudal.config.load import load_case
 from caudal.config.motors import MOTOR_KEYS
+from caudal.config.robot import ROBOT_KEYS
 from caudal.config.schema import SCHEMA
 from caudal.errors import CaudalError
 from caudal.simulation import simulate
@@ -282,3 +285,180 @@ def test_the_inputs_of_issue_22(argv, tmp_path, capsys) -> None:
     lines = captured.err.strip().splitlines()
     assert code in (2, 3) and len(lines) == 1 and lines[0].startswith("caudal: error: "), lines
     assert not (tmp_path / "run").exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# issue 29: the robot, its drag table (in several encodings), design files; a robot's battery
+# table at exit 0 holds only what means something
+# ---------------------------------------------------------------------------------------------
+
+ROBOT_BASE = {"foil": {"span": 0.15},
+              "motion": {"frequency": 1.5, "theta0_deg": 15.0, "h0": 0.01}}
+ROBOT_VALUES = st.one_of(VALUES, st.sampled_from([0.0, 1e-3, 0.3, 10.0, -1.0]),
+                         st.fixed_dictionaries({"speed": st.one_of(NUMBERS, st.lists(NUMBERS,
+                                                                                     max_size=3)),
+                                                "drag": st.one_of(NUMBERS, st.none(),
+                                                                  st.lists(NUMBERS, max_size=3))}))
+
+
+@FUZZ
+@given(st.dictionaries(st.sampled_from([*ROBOT_KEYS, "wingspan"]), ROBOT_VALUES, max_size=4),
+       st.sampled_from([0.05, 0.5, 1.0, 5.0]))
+def test_fuzzed_robot_sections(capsys, stop_before_simulation, robot, speed) -> None:
+    table = {**ROBOT_BASE, "fluid": {"speed": speed}, "robot": {
+        k: (str(v) if isinstance(v, float) and not math.isfinite(v) else v)
+        for k, v in robot.items()}}
+    for value in table["robot"].values():
+        if isinstance(value, dict):
+            for k, v in list(value.items()):
+                if v is None:
+                    del value[k]  # TOML has no None
+                elif isinstance(v, float) and not math.isfinite(v):
+                    value[k] = str(v)
+                elif isinstance(v, list):
+                    value[k] = [x for x in v if not (isinstance(x, float) and not math.isfinite(x))]
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        (folder / "case.toml").write_text(tomli_w.dumps(table))
+        out = folder / "out"
+        out.mkdir()
+        run_cli(capsys, ["run", str(folder / "case.toml"), "--out", str(out / "run"),
+                         "--no-progress"], out)
+
+
+DRAG_HEADERS = st.sampled_from(["speed,drag", "speed [m/s],drag [N]", "\ufeffspeed,drag",
+                                "speed [km/h],drag [N]", "drag,speed", "# a comment\nspeed,drag",
+                                "v,D", "speed;drag", "", "speed,drag,extra"])
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(header=DRAG_HEADERS,
+       rows=st.lists(st.lists(csv_cell(), min_size=0, max_size=3), max_size=6),
+       plausible=st.booleans(),
+       encoding=st.sampled_from(["utf-8", "utf-8-sig", "utf-16", "utf-32", "latin-1", "cp1252",
+                                 "bytes"]),
+       comment=st.sampled_from(["", "# mesuré à 20 °C\n", "# ½ scale\n"]))
+def test_fuzzed_drag_tables(capsys, stop_before_simulation, header, rows, plausible, encoding,
+                            comment) -> None:
+    """A drag table in any encoding: read (UTF-8, with or without a byte-order mark) or exit 2
+    naming robot.drag_table; never a traceback."""
+    lines = [header] + ([f"{0.1 * k!r},{0.01 * k * k!r}" for k in range(1, 12)] if plausible
+                        else [])
+    text = comment + "\n".join(lines + [",".join(r) for r in rows]) + "\n"
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        if encoding == "bytes":
+            (folder / "drag.csv").write_bytes(bytes(range(256)) + text.encode("utf-8"))
+        else:
+            try:
+                (folder / "drag.csv").write_bytes(text.encode(encoding))
+            except UnicodeEncodeError:
+                (folder / "drag.csv").write_bytes(text.encode(encoding, "replace"))
+        case = {**ROBOT_BASE, "fluid": {"speed": 0.5}, "robot": {"drag_table": "drag.csv"}}
+        (folder / "case.toml").write_text(tomli_w.dumps(case))
+        out = folder / "out"
+        out.mkdir()
+        try:
+            code = main(["run", str(folder / "case.toml"), "--out", str(out / "run"),
+                         "--no-progress"])
+        except Reached:
+            return
+        err = capsys.readouterr().err
+        assert_clean_refusal(code, err, out)
+        assert err.startswith(("caudal: error: robot.drag_table",
+                               "caudal: error: fluid.speed")), err
+
+
+DESIGN_VALUES = st.one_of(VALUES, st.just([5.0, math.inf]), st.just({"choices": 5.0}),
+                          st.just({"choices": "re"}), st.just({"low": 1.0, "high": 2.0,
+                                                               "log": "false"}),
+                          st.just([-1.0, 2.0]), st.just([0.5, 2.0]))
+OBJECTIVE_NAMES = st.one_of(st.sampled_from(["C_T", "warp", "amplitude", "range", "battery.power",
+                                             "thrust_per_power", "efficiency", "h0", ""]),
+                            NUMBERS, st.booleans(), st.just([]), st.just({"a": 1}))
+
+
+@FUZZ
+@given(variables=st.dictionaries(st.sampled_from(["motion.frequency", "motion.theta0_deg",
+                                                  "motion.h0", "foil.span", "wing.span",
+                                                  "robot.mass"]),
+                                 DESIGN_VALUES, min_size=1, max_size=2),
+       objectives=st.dictionaries(st.sampled_from(["maximize", "minimize", "best"]),
+                                  OBJECTIVE_NAMES, min_size=1, max_size=2),
+       constraints=st.dictionaries(st.sampled_from(["C_T", "speed", "warp"]),
+                                   st.one_of(st.sampled_from([">= 0.1", "<= 1e3", ">= 1.2.3",
+                                                              ">= e", "<= -", "> 1"]), NUMBERS),
+                                   max_size=2),
+       search=st.dictionaries(st.sampled_from(["trials", "batch", "seed", "polish", "colour"]),
+                              st.one_of(VALUES, st.just(10**9)), max_size=2))
+def test_fuzzed_design_files(capsys, monkeypatch, variables, objectives, constraints,
+                             search) -> None:
+    """A design file: validated before any work (exit 2, one line) or handed to the search."""
+    import caudal.design
+
+    def run_design(*args, **kwargs):
+        raise Reached
+
+    monkeypatch.setattr(caudal.design, "run_design", run_design)
+
+    def clean(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return str(value)
+        if isinstance(value, list):
+            return [clean(v) for v in value]
+        if isinstance(value, dict):
+            return {k: clean(v) for k, v in value.items()}
+        return value
+
+    data = {"base": {"numerics": {"steps_per_cycle": 32, "cycles": 3}},
+            "variables": variables, "objectives": objectives, "constraints": constraints,
+            "search": search}
+    data = {k: v for k, v in clean(data).items() if v != {} or k == "variables"}
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        try:
+            (folder / "design.toml").write_text(tomli_w.dumps(data))
+        except (TypeError, ValueError):
+            return  # not writable as TOML (mixed-type arrays with tomli_w): no design file
+        out = folder / "out"
+        out.mkdir()
+        run_cli(capsys, ["design", str(folder / "design.toml"), "--out", str(out / "d"),
+                         "--no-progress"], out)
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.fixed_dictionaries({
+    "motion.frequency": st.sampled_from([0.5, 2.0, 6.0, 15.0]),
+    "motion.theta0_deg": st.sampled_from([0.0, 10.0, 40.0]),
+    "motion.h0": st.sampled_from([0.0, 0.005, 0.0096]),
+    "robot.hotel_power": st.sampled_from([0.0, 0.5]),
+}, optional={f"drive.{j}.{k}": v for j in ("sway", "yaw") for k, v in (
+    ("resistance", st.sampled_from([0.0, 2.18])), ("friction_torque", st.sampled_from([0.0])),
+    ("gear_efficiency", st.sampled_from([0.7, 1.0])),
+    ("regeneration", st.sampled_from([0.0, 1.0])))}))
+def test_fuzzed_robot_runs_report_a_meaningful_battery_table(values) -> None:
+    """Issue 29, severe 1: at exit 0 a battery table's total power is positive, and range and
+    thrust per power appear only where the fin's thrust is positive."""
+    from caudal.config.load import read_case_file
+    from caudal.config.overrides import apply_values
+    from caudal.config.parse import case_from_dict
+
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    data = apply_values(read_case_file(examples / "robot.toml"), {
+        **values, "robot.self_propelled": False, "numerics.cycles": 3,
+        "numerics.steps_per_cycle": 48})
+    try:
+        summary = simulate(case_from_dict(data, examples)).summary()
+    except CaudalError:
+        return
+    battery = summary["battery"]
+    for name, number in battery.items():
+        assert math.isfinite(number), (name, battery)
+    if "power" in battery:
+        assert battery["power"] > 0, battery
+    else:
+        assert battery["sway_power"] + battery["yaw_power"] + battery["hotel_power"] <= 0
+    for name in ("range", "thrust_per_power"):
+        if name in battery:
+            assert summary["thrust"] > 0 and battery["power"] > 0, (name, summary["thrust"])

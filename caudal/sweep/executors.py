@@ -109,7 +109,7 @@ class _Process(mp_context.ForkServerProcess):
 class _Context(mp_context.ForkServerContext):
     """The forkserver context whose workers never import the caller's ``__main__``."""
 
-    Process = _Process  # type: ignore[assignment]
+    Process = _Process
 
 
 def default_jobs() -> int:
