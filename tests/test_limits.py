@@ -215,3 +215,23 @@ def test_a_sweep_applies_the_limits_to_every_point_before_its_pool(no_flow, big_
     with pytest.raises(CaseError, match="numerics.steps_per_cycle = 100000000"):
         run_cases(load_sweep(mixed).cases(), out)
     assert not out.exists()
+
+
+def test_the_estimate_counts_a_fins_strips_and_bounds_the_run() -> None:
+    """Issue 29: the estimate ignored numerics.span_stations (16 stations measured 5.5 times the
+    time and 1.7 times the memory of 1, with the same estimate). A fin's estimate grows with its
+    stations and bounds the measured wake and memory from above."""
+    base = [*SHORT, "foil.span=0.6"]
+    one, eight = (load_case(None, [*base, f"numerics.span_stations={n}"]) for n in (1, 8))
+    est_one, est_eight = limits.estimate_case(one), limits.estimate_case(eight)
+    assert est_eight.seconds > est_one.seconds and est_eight.memory_bytes > est_one.memory_bytes
+    tracemalloc.start()
+    try:
+        result = simulate(eight)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert result.fin is not None and result.fin.strips is not None
+    wake = sum(strip.n_vortices for strip in result.fin.strips.strips)
+    assert wake <= est_eight.vortices
+    assert peak <= est_eight.memory_bytes

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from caudal.cli import main
+from caudal.config.limits import SELF_PROPELLED_RUNS
 from caudal.config.motors import example_motor, motor_to_dict
 from caudal.config.overrides import apply_values
 from caudal.config.parse import case_from_dict
@@ -52,7 +53,7 @@ def test_self_propelled_speed_balances_drag_in_an_independent_run(found: dict) -
     drag = 0.5 * 1000.0 * sp["speed"] ** 2 * DRAG_AREA
     assert again["thrust"] == pytest.approx(drag, rel=0.01)
     assert again["body_drag"] == pytest.approx(drag, rel=1e-12)
-    assert found["speed"] == sp["speed"] and sp["runs"] >= 1
+    assert found["speed"] == sp["speed"] and 1 <= sp["runs"] <= SELF_PROPELLED_RUNS
     assert any("surge oscillation is neglected" in n for n in found["notes"])
 
 

@@ -7,6 +7,9 @@ vortices up to the tree code's crossover and about linearly beyond.  With far-wa
 wake holds about the vortices shed while the foil travels ``MERGE_FREE_CHORDS`` chords (merging
 starts 3 chords from the pivot), without it every vortex ever shed.
 
+A finite-span fin marches its strips together (:data:`STRIP_TIME_SHARE`), and a self-propelled
+robot runs the case once per speed its search tries (:data:`SELF_PROPELLED_RUNS`).
+
 The constants were measured on the default case (1536 steps, 104 vortices at the end with
 merging, 0.5 s; 1537 vortices without merging, 2.6 s; 3073 vortices, 12 s) on a 2-core machine;
 the estimate errs on the high side (vortices and time within a factor of about three, memory
@@ -50,6 +53,13 @@ TREE_CROSSOVER = 2000
 """Wake size beyond which the sums grow about linearly (the tree code)."""
 MERGE_FREE_CHORDS = 6.0
 """With merging, the wake holds about the vortices shed over this many chords of travel."""
+STRIP_TIME_SHARE = 0.3
+"""Time of each further strip of a finite-span fin, as a share of the first's: 16 stations
+measured 5.5 times the time of 1 (issue 29), 1 + 0.3 x 15; a strip's histories and wake are
+counted in full in the memory (measured 1.7 times, estimated higher)."""
+SELF_PROPELLED_RUNS = 8
+"""Runs a self-propulsion search makes, as estimated: the bracket and Brent's method take 3 to 8
+at the default tolerance, the last run at the found speed included, and each run is kept."""
 
 
 @dataclass(frozen=True)
@@ -112,8 +122,19 @@ def estimate_case(case: Case) -> CaseEstimate:
         vortices = min(vortices, int(math.ceil(MERGE_FREE_CHORDS * shed_per_chord)) + 1)
     typical = vortices / math.sqrt(3.0)  # RMS of a wake growing linearly from zero
     per_step = SECONDS_PER_STEP + SECONDS_PER_PAIR * typical * min(typical, TREE_CROSSOVER)
-    memory = BASE_BYTES + BYTES_PER_STEP * steps + BYTES_PER_VORTEX * vortices
-    return CaseEstimate(steps, vortices, memory, steps * per_step)
+    strips = _strips(case)
+    runs = SELF_PROPELLED_RUNS if case.robot is not None and case.robot.self_propelled else 1
+    time_factor = 1.0 + STRIP_TIME_SHARE * (strips - 1)
+    memory = BASE_BYTES + (BYTES_PER_STEP * steps + BYTES_PER_VORTEX * vortices) * strips * runs
+    return CaseEstimate(steps, vortices * strips, memory, steps * per_step * time_factor * runs)
+
+
+def _strips(case: Case) -> int:
+    """Strips marched at once: the lifting line's stations (over half the span, the other half
+    its mirror); else one."""
+    if case.foil.span is None or case.physics.finite_span == "strip":
+        return 1
+    return int(case.numerics.span_stations)
 
 
 def machine_memory() -> float | None:
