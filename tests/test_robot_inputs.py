@@ -135,3 +135,20 @@ def test_span_control_with_strips_is_refused() -> None:
         case_from_dict(data)
     assert info.value.key == "physics.span_control"
     case_from_dict({"foil": {"span": 0.15}, "physics": {"finite_span": "strip"}})
+
+
+def test_a_fin_too_short_for_the_lifting_line_says_what_limits_it(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 29 (low): AR 0.05 ended in exit 3 "use a smaller time step" even at 256 steps per
+    cycle. The residual does not move with the step (64 and 128 steps per cycle within 10 %),
+    and the message says the aspect ratio is the limit."""
+    errors = []
+    for steps in (64, 128):
+        code = main(["run", "--set", "foil.span=0.005", "--set", "numerics.cycles=3",
+                     "--set", f"numerics.steps_per_cycle={steps}", "--out",
+                     str(tmp_path / f"r{steps}"), "--no-progress"])
+        err = capsys.readouterr().err
+        assert code == 3 and err.count("\n") == 1
+        assert "at aspect ratio 0.05 the lifting line itself is the limit" in err
+        errors.append(float(err.split("power_balance = ")[1].split()[0]))
+    assert errors[1] == pytest.approx(errors[0], rel=0.1)

@@ -87,10 +87,26 @@ def simulate_fin(case: Case, progress: Callable[[float], None] | None = None) ->
     try:
         check_value("power_balance", checks["power_balance"])
     except DivergenceError as exc:
-        raise DivergenceError(f"the whole fin: {exc}") from None
+        raise DivergenceError(f"the whole fin: {exc}{_short_span_hint(planform)}") from None
     if case.physics.viscous_drag:
         flow = with_profile_drag(flow, _span_drag(case, result))
     return FinRun(flow, planform, "lifting_line", checks, result)
+
+
+SHORT_SPAN = 1.0
+"""Aspect ratio below which a failed whole-fin power balance is put down to the model: the
+lifting line is an expansion in 1 / AR, its 3-D correction no longer small below AR 2
+(docs/validation.md, section 8.4)."""
+
+
+def _short_span_hint(planform: Planform) -> str:
+    """What limits a fin too short for the lifting line (the steps are then not the cause)."""
+    ar = planform.aspect_ratio
+    if ar >= SHORT_SPAN:
+        return ""
+    return (f"; at aspect ratio {ar:.3g} the lifting line itself is the limit (an expansion in "
+            "1 / aspect ratio, its 3-D correction is not small below 2), which no smaller time "
+            f"step lifts: caudal's model does not cover fins shorter than {SHORT_SPAN:g} chord")
 
 
 def _largest(a: float, b: float) -> float:
