@@ -135,7 +135,8 @@ def design_markdown(design: Design, best: Evaluation, result: Any, evaluations: 
                      f"{_g(s.get('thrust'))} N.")
     bat = s.get("battery")
     if bat:
-        parts = [f"battery power {_g(bat['power'])} W"]
+        parts = [f"battery power {_g(bat['power'])} W"] if "power" in bat else [
+            "battery power not positive (see the notes)"]
         parts += [f"{_g(bat[k])}{u} {w}" for k, u, w in (
             ("energy_per_metre", " J", "per metre"), ("range", " km", "range"),
             ("endurance", " h", "endurance"), ("cost_of_transport", "", "cost of transport"))
