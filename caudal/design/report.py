@@ -145,7 +145,8 @@ def design_markdown(design: Design, best: Evaluation, result: Any, evaluations: 
                      f"thrust {_g(s.get('thrust'))} {unit('thrust', whole_fin_of(s))}.")
     bat = s.get("battery")
     if bat:
-        parts = [f"battery power {_g(bat['power'])} {unit('battery.power')}"]
+        parts = ([f"battery power {_g(bat['power'])} {unit('battery.power')}"] if "power" in bat
+                 else ["battery power not positive (see the notes)"])
         parts += [f"{w} {_g(bat[k])} {_unit_text(f'battery.{k}')}".rstrip() for k, w in (
             ("energy_per_metre", "energy per metre travelled"), ("range", "range"),
             ("endurance", "endurance"), ("cost_of_transport", "cost of transport"))

@@ -33,8 +33,17 @@ from caudal.design.report import (
     write_evaluations,
     write_front,
 )
-from caudal.design.search import Evaluation, base_case, best, evaluate, front, search
-from caudal.design.spec import Design, resolve_output
+from caudal.design.search import (
+    Evaluation,
+    as_number,
+    base_case,
+    best,
+    evaluate,
+    front,
+    search,
+    why_infeasible,
+)
+from caudal.design.spec import MAX_TRIALS, Design, resolve_output
 from caudal.errors import InputError, NoFeasibleDesignError
 from caudal.files import atomic_write_text, check_target_folder, write_json
 
@@ -83,7 +92,7 @@ def _with_objectives(design: Design, folder: Path, summary_path: Path) -> float:
     flat = flatten_summary(summary)
     value = math.nan
     for o in design.objectives:
-        value = float(flat[resolve_output(o.name, list(flat))] or math.nan)
+        value = as_number(flat.get(resolve_output(o.name, list(flat))))
         summary.setdefault(o.name.replace(".", "_"), value)
     summary["design"] = {"objectives": [objective_text(o) for o in design.objectives],
                          "folder": str(folder)}
@@ -116,9 +125,7 @@ def _confirm(design: Design, folder: Path, evaluations: list[Evaluation],
     pair."""
     candidates = _candidates(design, evaluations)
     if not candidates:
-        raise NoFeasibleDesignError(f"no feasible design among {len(evaluations)} evaluations "
-                                    f"(see {folder / 'evaluations.csv'}); widen the variables' "
-                                    "bounds or relax the constraints")
+        raise NoFeasibleDesignError(why_infeasible(evaluations, str(folder / "evaluations.csv")))
     full = evaluate(design, [c.values for c in candidates], folder / "confirm", "confirm", 0,
                     search_numerics=False, **options)
     pairs = list(zip(candidates, full, strict=True))
@@ -173,7 +180,7 @@ def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
             options: dict[str, Any]) -> tuple[list[Evaluation], list[float]]:
     points = front(evaluations, design.objectives)
     if not points:
-        raise NoFeasibleDesignError(f"no feasible design among {len(evaluations)} evaluations")
+        raise NoFeasibleDesignError(why_infeasible(evaluations, str(folder / "evaluations.csv")))
     full = evaluate(design, [p.values for p in points], folder / "confirm", "front", 0,
                     search_numerics=False, **options)
     (folder / "pareto").mkdir(exist_ok=True)
@@ -201,6 +208,20 @@ def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
     return points, [f.objectives[0] if f.objectives else math.nan for f in full]
 
 
+def _check_arguments(design: Any, out_dir: Any, jobs: Any, trials: Any) -> None:
+    """run_design's arguments, as the command checks its options (InputError, not TypeError)."""
+    if not isinstance(design, Design):
+        raise InputError(f"run_design needs a Design (load_design or parse_design), not "
+                         f"{type(design).__name__}")
+    if not isinstance(out_dir, str | Path):
+        raise InputError(f"the design folder must be a path (got {type(out_dir).__name__})")
+    for name, value, low in (("jobs", jobs, 1), ("trials", trials, 2)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                  or not low <= value <= MAX_TRIALS):
+            raise InputError(f"{name} = {value!r}: must be an integer from {low} to "
+                             f"{MAX_TRIALS}")
+
+
 def run_design(design: Design, out_dir: str | Path, *, jobs: int | None = None,
                executor: Any = None, trials: int | None = None,
                report: Callable[[Evaluation], None] | None = None) -> DesignOutcome:
@@ -224,11 +245,18 @@ def run_design(design: Design, out_dir: str | Path, *, jobs: int | None = None,
     ------
     caudal.errors.NoFeasibleDesignError
         When no evaluation meets the constraints (``evaluations.csv`` is written first).
+    caudal.errors.InputError
+        Before any work: arguments of the wrong type or range (``jobs``, ``trials``), a folder
+        that is not caudal's, a ``best/`` in it holding files of yours.
     """
+    from caudal.output.runfolder import check_output_dir
     from caudal.sweep import LocalPool
 
+    _check_arguments(design, out_dir, jobs, trials)
     start = time.perf_counter()
     folder = check_target_folder(out_dir, _replaceable)
+    if (folder / "best").exists():  # a user's file there is refused now, not after the search
+        check_output_dir(folder / "best")
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write_text(folder / MARKER, "caudal design folder\n")
     spec = LocalPool(jobs) if executor is None else executor
