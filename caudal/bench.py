@@ -10,7 +10,13 @@ Every figure is measured against a baseline timed in the same run on the same ma
   come from one 20-cycle run: the first 10 cycles of it are the 10-cycle run);
 - ``management_error_C_T``, ``management_error_C_P``: relative change of C_T and C_P that the
   management causes, on the default case (6 cycles) and after 20 cycles;
-- ``case_seconds``: wall time of one default flow case, after compilation;
+- ``case_seconds``: wall time of the default case (:func:`caudal.simulation.simulate`: the
+  compiled march, stopped once periodic, the run checks and both joints' spring designs), after
+  compilation, beside ``python_case_seconds``, the same case on the Python march it replaced;
+  ``kernel_seconds``, the same case's wake sums alone, and ``case_kernel_ratio`` (target <= 3);
+- ``sweep_cases_per_second``: a map of default cases through the sweep store on 2 workers;
+- ``vortex_lattice_cost_ratio``: the fin of ``finite_span_cost_ratio`` on the vortex lattice
+  over the 2-D section (CPU time);
 - ``coupled_cost_ratio``: CPU time of the default case with both joints free (coupled
   foil-spring-water marching, :func:`bench_coupled`) over the same case prescribed,
   same steps, 4 cycles, best of three alternated runs (target <= 1.5);
@@ -31,7 +37,7 @@ Every figure is measured against a baseline timed in the same run on the same ma
   case at St_TE = 0.1 ... 0.5) with fixed cycles over the same with the periodic stop
   (:func:`bench_early_stop`), and the largest relative change it makes to C_T, C_P, efficiency;
 - ``optimise_seconds``: wall time of ``caudal design examples/design_robot.toml`` (a
-  subprocess, target <= 180 s on 2 cores);
+  subprocess, target <= 45 s on 2 cores);
 - ``reproduce_seconds``: wall time of ``caudal reproduce`` into a new folder (a subprocess);
 - ``large_wake_speedup``, ``large_wake_max_rel_error``: the tree code against the compiled direct
   sum at N = 20000 on a wake-like distribution (and on a random cloud), and the measured crossover.
@@ -234,7 +240,7 @@ def _timed_run(cycles: int, merge: bool, mark: int | None = None
             marks["t"] = time.perf_counter() - t0
 
     flow = simulate_flow(make_foil(), motion, harmonic_settings(motion, cycles, merge=merge),
-                         observer=observer)
+                         observer=observer, observe_steps=() if step is None else (step,))
     return flow, time.perf_counter() - t0, marks.get("t")
 
 
@@ -248,17 +254,87 @@ def bench_cycles(merge: bool) -> dict[str, Any]:
 
 
 def bench_case(repeats: int = 3) -> dict[str, Any]:
-    """One default flow case (6 cycles, 256 steps per cycle, management on), after warm-up."""
-    _timed_run(2, True)  # compile / load every kernel
+    """The default case (:func:`caudal.simulation.simulate`: the march stopped once periodic,
+    the run checks, both joints' spring designs), best wall time of ``repeats`` after a warm-up:
+    ``case_seconds``; the same case on the Python march (``python_case_seconds``, the code the
+    compiled march replaced, measured in the same run); the wake sums of the same case alone
+    (``kernel_seconds``, :func:`bench_kernel_share`) and ``case_kernel_ratio``."""
+    from caudal.api import make_case
+    from caudal.flow import compiled
+    from caudal.simulation import simulate
+
+    case = make_case()
+    simulate(case)  # compile / load every kernel
+    best = min(_wall(lambda: simulate(case)) for _ in range(max(1, repeats)))
+    result = simulate(case)
+    original = compiled.compilable
+    compiled.compilable = lambda *_: False  # type: ignore[assignment]
+    try:
+        python = min(_wall(lambda: simulate(case)) for _ in range(max(1, min(2, repeats))))
+    finally:
+        compiled.compilable = original  # type: ignore[assignment]
+    kernel = bench_kernel_share(result.flow.time.size - 1)
+    m = result.metrics
+    return {"case_seconds": best, "python_case_seconds": python,
+            "kernel_seconds": kernel, "case_kernel_ratio": best / kernel,
+            "C_T": m.C_T, "C_P": m.C_P, "vortices": result.flow.n_vortices,
+            "steps": result.flow.time.size}
+
+
+def _wall(fn: Callable[[], object]) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def bench_kernel_share(n_steps: int) -> float:
+    """Wall time [s] of the wake sums alone of the default case's first ``n_steps`` steps: its
+    wake is stored at every step (a separate run), then the compiled direct sums are timed on
+    each stored wake twice (the Heun step's two evaluations), as the march calls them."""
+    from dataclasses import replace
+
+    from caudal.flow.kernels import _direct
+    from caudal.flow.kinematics import pose_at, to_body
+
+    motion = paper_motion()
+    foil = make_foil()
+    settings = replace(harmonic_settings(motion, 6), n_steps=n_steps,
+                       snapshot_steps=tuple(range(n_steps + 1)))
+    flow = simulate_flow(foil, motion, settings)
+    state = motion.state(flow.time)
+    wakes = []
+    for i, snap in enumerate(flow.snapshots):
+        pose = pose_at(state, float(flow.time[i]), settings.speed, foil.pivot_x, i)
+        zeta = np.ascontiguousarray(foil.cmap.zeta(to_body(snap.vortex_z, pose)))
+        wakes.append((zeta, np.ascontiguousarray(snap.vortex_gamma)))
+    a2, d2 = foil.body.radius**2, settings.core_radius**2
+    _direct(*wakes[1], a2, d2)
     best = np.inf
-    flow = None
-    for _ in range(max(1, repeats)):
-        flow, t, _ = _timed_run(6, True)
-        best = min(best, t)
-    assert flow is not None
-    m = mean_coefficients(flow, paper_motion())
-    return {"case_seconds": best, "C_T": m.C_T, "C_P": m.C_P,
-            "vortices": flow.n_vortices}
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for zeta, gamma in wakes[:-1]:
+            _direct(zeta, gamma, a2, d2)
+            _direct(zeta, gamma, a2, d2)
+        best = min(best, time.perf_counter() - t0)
+    return float(best)
+
+
+def bench_sweep(cases: int = 60, jobs: int = 2) -> dict[str, Any]:
+    """``sweep_cases_per_second``: default cases (St_TE spread over 0.2 ... 0.5) through the
+    sweep store on a local pool of ``jobs`` workers, into a new folder; the rate counts the
+    pool's start (as a user's map pays it)."""
+    from caudal.api import make_case
+    from caudal.sweep.runner import run_cases
+
+    values = np.linspace(0.2, 0.5, cases)
+    points = [({"motion.st_te": float(v)}, make_case(motion={"st_te": float(v)}))
+              for v in values]
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_cases(points, Path(tmp) / "sweep", jobs=jobs)
+        wall = time.perf_counter() - t0
+    return {"sweep_cases_per_second": cases / wall, "cases": cases, "jobs": jobs,
+            "seconds": wall}
 
 
 def _cpu_ratio(base: Any, other: Any, repeats: int) -> tuple[float, float]:
@@ -290,12 +366,16 @@ def bench_options(repeats: int = 3) -> dict[str, Any]:
 
 def bench_span(span: float = 0.15, repeats: int = 3) -> dict[str, Any]:
     """The default case as a rectangular fin of ``span`` [m] (the lifting line, 4 strips per
-    half span) against the 2-D section (CPU time, best of ``repeats`` alternated runs)."""
+    half span) against the 2-D section (CPU time, best of ``repeats`` alternated runs), and the
+    same fin with the vortex lattice (``vortex_lattice_cost_ratio``, its default panels)."""
     from caudal.api import make_case
 
     plain, fin = _cpu_ratio(make_case(), make_case(foil={"span": span}), repeats)
+    lattice_case = make_case(foil={"span": span}, physics={"finite_span": "vortex_lattice"})
+    _, lattice = _cpu_ratio(make_case(), lattice_case, max(1, repeats - 1))
     return {"finite_span_cost_ratio": fin / plain, "span": span, "plain_seconds": plain,
-            "fin_seconds": fin}
+            "fin_seconds": fin, "vortex_lattice_cost_ratio": lattice / plain,
+            "lattice_seconds": lattice}
 
 
 def bench_design(repeats: int = 5) -> dict[str, Any]:
@@ -536,6 +616,9 @@ def run_benchmarks(settings: BenchSettings | None = None,
     say("default case")
     case = bench_case()
     res["case_seconds"] = case["case_seconds"]
+    res["kernel_seconds"] = case["kernel_seconds"]
+    res["case_kernel_ratio"] = case["case_kernel_ratio"]
+    res["python_case_seconds"] = case["python_case_seconds"]
     res["case"] = case
     say("drive design of one joint")
     design = bench_design(max(3, st.repeats // 4))
@@ -554,6 +637,10 @@ def run_benchmarks(settings: BenchSettings | None = None,
     say("a fin of finite span against the 2-D section")
     res["finite_span"] = bench_span(repeats=max(1, min(3, st.repeats)))
     res["finite_span_cost_ratio"] = res["finite_span"]["finite_span_cost_ratio"]
+    res["vortex_lattice_cost_ratio"] = res["finite_span"]["vortex_lattice_cost_ratio"]
+    say("a map through the sweep store, 2 workers")
+    res["sweep"] = bench_sweep()
+    res["sweep_cases_per_second"] = res["sweep"]["sweep_cases_per_second"]
     say("20 cycles, wake management on")
     on = bench_cycles(True)
     res["cycles_managed"] = on
@@ -617,7 +704,10 @@ def format_report(res: dict[str, Any]) -> str:
              + (f", {_g(1e3 * res['wake_sums_seconds_threads'])} ms on {res['threads']} threads"
                 if "wake_sums_seconds_threads" in res else ""),
              f"case_seconds       {_g(res['case_seconds'])} s  (default case, "
-             f"{res['case']['vortices']} vortices at the end)",
+             f"{res['case']['steps']} steps, {res['case']['vortices']} vortices at the end; "
+             f"the Python march {_g(res['python_case_seconds'])} s; target <= 0.15)",
+             f"kernel_seconds     {_g(res['kernel_seconds'])} s  (its wake sums alone; "
+             f"case_kernel_ratio {_g(res['case_kernel_ratio'])}, target <= 3)",
              f"design_seconds     {_ms(res.get('design_seconds'))} ms  (one joint, every "
              f"scheme with the example motor; {_ms(res.get('design_seconds_mechanical'))} ms "
              "without a motor)",
@@ -630,6 +720,10 @@ def format_report(res: dict[str, Any]) -> str:
              f"finite_span_cost_ratio {_g(res.get('finite_span_cost_ratio'))}  (a fin of span "
              f"{_g(res.get('finite_span', {}).get('span'))} m, 4 strips / the 2-D section; "
              "target <= 4)",
+             f"vortex_lattice_cost_ratio {_g(res.get('vortex_lattice_cost_ratio'))}  (the same "
+             "fin on the vortex lattice / the 2-D section)",
+             f"sweep_cases_per_second {_g(res.get('sweep_cases_per_second'))}  "
+             f"({res.get('sweep', {}).get('cases')} cases, 2 workers; target >= 6)",
              f"cycle_time_ratio   {_g(res['cycle_time_ratio'])}  (20 / 10 cycles, management on; "
              f"{_g(res['cycles_managed']['seconds_20'])} s for 20 cycles, "
              f"{res['cycles_managed']['vortices_20']} vortices)"]
@@ -656,6 +750,6 @@ def format_report(res: dict[str, Any]) -> str:
                      f"{_g(res['early_stop_max_change'], '.1e')})")
     if "optimise_seconds" in res:
         lines.append(f"optimise_seconds   {_g(res['optimise_seconds'])}  "
-                     f"({res.get('optimise_note', '')}; target <= 180)")
+                     f"({res.get('optimise_note', '')}; target <= 45)")
     lines.append(f"reproduce_seconds  {_g(res['reproduce_seconds'])}  ({res['reproduce_note']})")
     return "\n".join(lines)

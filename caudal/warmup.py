@@ -16,15 +16,21 @@ import numpy as np
 
 
 def warm_up() -> None:
-    """Run each compiled path once: a short case (direct sums, images, merging, Laurent
-    series), the tree code, the threaded direct sum and a coupled step."""
+    """Run each compiled path once: a short case (the compiled march, the run checks), a fin on
+    the lifting line and on the vortex lattice, a coupled step, the tree code and the threaded
+    direct sum (``caudal warmup``; ``make setup`` runs it)."""
     from caudal.config.parse import case_from_dict
     from caudal.errors import DivergenceError
     from caudal.flow import kernels
     from caudal.simulation import simulate
 
     numerics = {"cycles": 3, "steps_per_cycle": 64, "average_cycles": 1}
-    simulate(case_from_dict({"numerics": numerics}))
+    simulate(case_from_dict({"numerics": numerics}))  # the compiled march, the run checks
+    simulate(case_from_dict({"numerics": numerics, "foil": {"span": 0.3}}))  # a fin's strips
+    simulate(case_from_dict({"numerics": {**numerics, "chordwise_panels": 2,
+                                          "spanwise_panels": 4},
+                             "foil": {"span": 0.3},
+                             "physics": {"finite_span": "vortex_lattice"}}))
     try:  # only the compilation matters here, not whether so short a coupled run settles
         simulate(case_from_dict({"numerics": numerics, "motion": {"frequency": 0.74},
                                  "joints": {"yaw": {"mode": "free",

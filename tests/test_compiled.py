@@ -150,3 +150,22 @@ def test_push_out_matches_the_python_locate() -> None:
     assert hits == wake.hits > 0
     assert np.allclose(zeta, zeta_py, rtol=0, atol=1e-15)
     assert np.allclose(zc, wake.z, rtol=0, atol=1e-15)
+
+
+def test_the_surface_sums_equal_their_numpy_twins() -> None:
+    """caudal.flow.pressure.wake_on_surface against pair_angle and the matrix sum it replaced."""
+    from caudal.flow.march import TWO_PI_I
+    from caudal.flow.pressure import pair_angle, wake_on_surface
+
+    rng = np.random.default_rng(5)
+    radius, cut = 0.03, np.pi
+    sigma = cut + 2.0 * np.pi * (np.arange(64) + 0.5) / 64
+    zeta_s = radius * np.exp(1j * sigma)
+    zeta_v = radius * (1.0 + rng.uniform(1e-4, 3.0, 50)) * np.exp(1j * rng.uniform(0, 6.3, 50))
+    gamma = rng.normal(size=50)
+    img = radius**2 / np.conj(zeta_v)
+    phi, dw = wake_on_surface(sigma, zeta_s, zeta_v, gamma, radius, cut)
+    want_phi = pair_angle(sigma, zeta_v, radius, cut) @ gamma / (2.0 * np.pi)
+    want_dw = (1.0 / (zeta_s[:, None] - zeta_v) - 1.0 / (zeta_s[:, None] - img)) @ gamma / TWO_PI_I
+    assert np.allclose(phi, want_phi, rtol=0, atol=1e-12 * np.max(np.abs(want_phi)))
+    assert np.allclose(dw, want_dw, rtol=0, atol=1e-12 * np.max(np.abs(want_dw)))

@@ -27,7 +27,7 @@ import sys
 from collections.abc import Sequence
 
 from caudal.cli.batch import add_reproduce, add_sweep
-from caudal.cli.bench import add_bench
+from caudal.cli.bench import add_bench, add_warmup
 from caudal.cli.common import (
     EXIT_DIVERGED,
     EXIT_INPUT,
@@ -65,6 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_compare(sub)
     add_plot(sub)
     add_bench(sub)
+    add_warmup(sub)
     # Further subcommands (reproduce, sweep, bench, plot) register here the same way:
     # an _add_<name>(sub) that calls sub.add_parser(...) and set_defaults(handler=...).
     return parser

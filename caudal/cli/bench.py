@@ -52,3 +52,24 @@ def add_bench(sub: Any) -> None:
                    help="a short run: skip the unmanaged wake and the study, fewer repeats")
     p.add_argument("--no-reproduce", action="store_true", help="do not time caudal reproduce")
     p.set_defaults(handler=_bench)
+
+
+def _warmup(args: argparse.Namespace) -> int:
+    import time
+
+    from caudal.warmup import warm_up
+
+    t0 = time.perf_counter()
+    warm_up()
+    print(f"compiled caudal's kernels into numba's cache in {time.perf_counter() - t0:.0f} s")
+    return EXIT_OK
+
+
+def add_warmup(sub: Any) -> None:
+    """Register ``caudal warmup``."""
+    p = sub.add_parser("warmup", help="compile every kernel into numba's cache (once after "
+                       "installing)",
+                       description="Compile every compiled kernel of caudal once into numba's "
+                       "on-disk cache, so that no later command waits for the compiler (a fresh "
+                       "install's first run otherwise pays a minute or two). make setup runs it.")
+    p.set_defaults(handler=_warmup)

@@ -101,8 +101,9 @@ class Search:
     seed: int = 0
     batch: int = 4
     polish: bool = True
-    numerics: Mapping[str, Any] = field(default_factory=lambda: {
-        "steps_per_cycle": 64, "periodic_tolerance": 5e-3})
+    numerics: Mapping[str, Any] = field(default_factory=dict)
+    """``[numerics]`` keys the search's evaluations override (none by default: the search runs
+    at the base case's numerics, so that what it ranks is what it confirms)."""
 
 
 @dataclass(frozen=True)

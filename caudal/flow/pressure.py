@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -47,6 +48,32 @@ def pair_angle(sigma: NDArray[np.float64], zeta_v: ComplexArray, radius: float,
     rho = radius / np.abs(zeta_v)
     u = cut - beta + np.mod(sigma[:, None] - cut, 2.0 * np.pi)
     return np.asarray(-u - 2.0 * np.angle(1.0 - rho * np.exp(-1j * u)))
+
+
+@numba.njit(cache=True)
+def wake_on_surface(sigma: NDArray[np.float64], zeta_s: ComplexArray, zeta_v: ComplexArray,
+                    gamma: NDArray[np.float64], radius: float,
+                    cut: float) -> tuple[NDArray[np.float64], ComplexArray]:  # pragma: no cover
+    """The trailing-edge vortices' potential [m^2/s] (:func:`pair_angle` times their
+    circulations over 2 pi) and ``dW/dzeta`` [m/s] (with their images) at the surface points
+    ``zeta_s`` (circle angles ``sigma``), compiled: the two sums over the vortices of
+    :meth:`SurfaceRecorder.__call__` (``tests/test_compiled.py`` holds them to the numpy)."""
+    n_s, n_v = sigma.size, zeta_v.size
+    phi = np.zeros(n_s)
+    dw = np.zeros(n_s, np.complex128)
+    two_pi = 2.0 * np.pi
+    for k in range(n_v):
+        beta = np.angle(zeta_v[k])
+        rho = radius / abs(zeta_v[k])
+        img = radius**2 / zeta_v[k].conjugate()
+        for p in range(n_s):
+            u = cut - beta + np.mod(sigma[p] - cut, two_pi)
+            phi[p] += (-u - 2.0 * np.angle(1.0 - rho * np.exp(-1j * u))) * gamma[k]
+            dw[p] += gamma[k] * (1.0 / (zeta_s[p] - zeta_v[k]) - 1.0 / (zeta_s[p] - img))
+    for p in range(n_s):
+        phi[p] /= two_pi
+        dw[p] /= TWO_PI_I
+    return phi, dw
 
 
 @dataclass
@@ -89,16 +116,20 @@ class SurfaceRecorder:
         if zeta_v.size:
             img = np.asarray(body.radius**2 / np.conj(zeta_v), dtype=np.complex128)
             te = ~leading
-            angle = pair_angle(self.sigma, zeta_v[te], body.radius, self.sigma_te)
-            phi = phi + angle @ gamma[te] / (2.0 * np.pi)
+            phi_te, dw_te = wake_on_surface(self.sigma, self.zeta, zeta_v[te], gamma[te],
+                                            body.radius, self.sigma_te)
+            phi = phi + phi_te
             if leading.any():
                 rate = self._rate(pose, zeta_v, gamma, leading, img)
             if leading[-1]:  # released in this step (appended last)
                 created = pair_angle(self.sigma, zeta_v[-1:], body.radius,
                                      self.sigma_te + np.pi) @ gamma[-1:] / (2.0 * np.pi)
                 cut = self._cut(pose, complex(zeta_v[-1]), float(gamma[-1]))
-            dw = dw + (1.0 / (self.zeta[:, None] - zeta_v)
-                       - 1.0 / (self.zeta[:, None] - img)) @ gamma / TWO_PI_I
+            dw = dw + dw_te
+            if leading.any():
+                lead = zeta_v[leading], img[leading]
+                dw = dw + (1.0 / (self.zeta[:, None] - lead[0])
+                           - 1.0 / (self.zeta[:, None] - lead[1])) @ gamma[leading] / TWO_PI_I
         self.phi.append(phi)
         self.phi_rate.append(rate)
         self.created.append(created)
