@@ -126,7 +126,6 @@ def test_a_very_heavy_body_swims_like_the_clamped_fin() -> None:
     assert float(np.mean(joint_power[win])) == pytest.approx(power * SPAN, rel=0.01)
 
 
-@pytest.mark.slow
 def test_thrust_equals_drag_once_periodic() -> None:
     """A light body with a fast surge time constant, from a first guess 20 % off: periodic,
     and the cycle-mean thrust the fin transmits equals the mean drag."""
