@@ -25,6 +25,7 @@ from caudal.sweep import (
     load_table,
     metric_unit,
     parse_sweep,
+    read_sweep_csv,
     run_cases,
     run_sweep,
 )
@@ -234,10 +235,10 @@ def test_table_content(tmp_path):
         assert list(ds["status"].values.ravel()) == ["ok", "ok"]
     for name in table.metric_names():
         assert metric_unit(name), f"no unit for summary scalar {name}"
-    rows = (tmp_path / "t" / "sweep.csv").read_text().splitlines()
-    header = rows[0].split(",")
-    assert header[:4] == ["motion.st_te", "motion.alpha0_deg", "status", "case_key"]
-    assert header[-1] == "error" and len(rows) == 3
+    columns = read_sweep_csv(tmp_path / "t" / "sweep.csv")
+    assert list(columns)[:4] == ["motion.st_te", "motion.alpha0_deg", "status", "case_key"]
+    assert list(columns)[-1] == "error" and len(columns["status"][0]) == 2
+    assert columns["motion.alpha0_deg"][1] == "deg" and columns["thrust"][1] == "N/m"
     assert load_table(tmp_path / "t").records == table.records
 
 
@@ -278,8 +279,10 @@ def test_failures_are_recorded_and_do_not_stop_the_sweep(tmp_path, monkeypatch, 
     assert [f["error"]["type"] for f in failures] == ["DivergenceError", "CaseError", "CaseError"]
     assert failures[1]["case_key"] is None and failures[1]["error"]["key"] == (
         "numerics.average_cycles")
-    row = (out / "sweep.csv").read_text().splitlines()[1]
-    assert row.startswith("0.5,1,failed,") and row.endswith("non-finite vortex positions")
+    columns = read_sweep_csv(out / "sweep.csv")
+    first = {name: values[0] for name, (values, _) in columns.items()}
+    assert (first["motion.h_star"], first["numerics.average_cycles"]) == (0.5, 1.0)
+    assert first["status"] == "failed" and first["error"].endswith("non-finite vortex positions")
     assert len(stored_events(out)) == 2  # the unresolvable points are not cases
 
     # a rerun keeps the recorded failure; --retry-failed computes it again

@@ -18,7 +18,8 @@ from caudal.errors import InputError
 from caudal.files import atomic_write_text
 
 __all__ = ["REQUIRED_COLUMNS", "CF_CONVENTIONS", "timeseries_columns", "write_timeseries_csv",
-           "read_csv_columns", "write_timeseries_nc", "columns_dataset", "units_table"]
+           "read_csv_columns", "read_csv_cells", "header_cell", "split_header_cell",
+           "write_timeseries_nc", "columns_dataset", "units_table"]
 
 
 REQUIRED_COLUMNS = ("t", "h", "theta", "X", "Y", "M")
@@ -71,10 +72,21 @@ def write_timeseries_csv(columns: Mapping[str, tuple[np.ndarray, str]], path: st
         If a column's unit differs from its entry in :mod:`caudal.quantities` (or it has none).
     """
     names = list(columns)
-    header = [f"{name} [{_checked_unit(name, columns[name][1])}]" for name in names]
+    header = [header_cell(name, _checked_unit(name, columns[name][1])) for name in names]
     rows = zip(*(columns[n][0].tolist() for n in names), strict=True)
     lines = [",".join(header)] + [",".join(map(repr, row)) for row in rows]
     return atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def header_cell(name: str, unit: str) -> str:
+    """A CSV header cell: ``name [unit]``, or ``name`` alone for a text column (``unit`` "")."""
+    return f"{name} [{unit}]" if unit else name
+
+
+def split_header_cell(cell: str) -> tuple[str, str]:
+    """``(name, unit)`` of a header cell written by :func:`header_cell` (unit "" if none)."""
+    name, _, rest = cell.strip().partition(" [")
+    return name, rest.removesuffix("]")
 
 
 def _checked_unit(name: str, given: str) -> str:
@@ -118,15 +130,46 @@ def read_csv_columns(path: str | Path) -> dict[str, tuple[np.ndarray, str]]:
         raise InputError(f"{path}: cannot read ({exc.strerror})") from None
     if not lines:
         raise InputError(f"{path}: empty file")
-    cells = [c.strip() for c in lines[0].split(",")]
-    names = [c.partition(" [")[0] for c in cells]
-    units = [c.partition(" [")[2].removesuffix("]") for c in cells]
+    names, units = zip(*(split_header_cell(c) for c in lines[0].split(",")), strict=True)
     try:
         table = np.array([[float(v) for v in line.split(",")] for line in lines[1:] if line],
                          dtype=float).reshape(-1, len(names))
     except ValueError:
         raise InputError(f"{path}: a row is not {len(names)} numbers") from None
     return {n: (table[:, k], u) for k, (n, u) in enumerate(zip(names, units, strict=True))}
+
+
+def read_csv_cells(path: str | Path) -> dict[str, tuple[list[str], str]]:
+    """The text cells of a CSV file whose header cells are :func:`header_cell`'s (a sweep's
+    ``sweep.csv``, which has text columns too; quoted cells as the :mod:`csv` module writes).
+
+    Returns
+    -------
+    dict
+        name -> (the column's cells, unit); a header cell without ``[unit]`` gets unit ``""``.
+
+    Raises
+    ------
+    caudal.errors.InputError
+        If the file is missing or empty, or a row has not as many cells as the header.
+    """
+    import csv
+
+    path = Path(path)
+    try:
+        with path.open(encoding="utf-8", newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
+    if not rows:
+        raise InputError(f"{path}: empty file")
+    header = [split_header_cell(c) for c in rows[0]]
+    body = [row for row in rows[1:] if row]
+    for number, row in enumerate(body, start=2):
+        if len(row) != len(header):
+            raise InputError(f"{path}: line {number} has {len(row)} cells, the header "
+                             f"{len(header)}")
+    return {name: ([row[k] for row in body], unit) for k, (name, unit) in enumerate(header)}
 
 
 def write_timeseries_nc(

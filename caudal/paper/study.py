@@ -14,7 +14,6 @@ histories.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -249,23 +248,25 @@ def linear_stiffness(summary: dict[str, Any]) -> float:
 
 
 def write_table(table: xr.Dataset, path: Path) -> None:
-    """The study table as CSV (one row per St_TE, every column), written atomically."""
+    """The study table as CSV (one row per St_TE, every column), written atomically; header
+    cells ``name [unit]`` with each variable's ``units`` (the registry's, :func:`study_table`)."""
     from caudal.files import atomic_write_text
+    from caudal.output.columns import header_cell
 
     keys = ["St_TE", *(str(k) for k in table.data_vars)]
     columns = [np.asarray(table[k].values, dtype=float) for k in keys]
-    lines = [",".join(keys)]
+    lines = [",".join(header_cell(k, str(table[k].attrs["units"])) for k in keys)]
     for i in range(table.sizes["St_TE"]):
         lines.append(",".join(repr(float(c[i])) for c in columns))
     atomic_write_text(path, "\n".join(lines) + "\n")
 
 
 def read_table(path: Path) -> dict[str, np.ndarray]:
-    """The columns of :func:`write_table`'s CSV."""
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
-    keys = rows[0]
-    return {k: np.array([float(r[i]) for r in rows[1:]]) for i, k in enumerate(keys)}
+    """The columns of :func:`write_table`'s CSV (:func:`caudal.output.columns.read_csv_columns`,
+    units dropped)."""
+    from caudal.output.columns import read_csv_columns
+
+    return {name: values for name, (values, _) in read_csv_columns(path).items()}
 
 
 def _columns(dataset: Any) -> dict[str, np.ndarray]:

@@ -48,7 +48,8 @@ interrupted and resumed sweep writes the same bytes as an uninterrupted one):
   variable with a ``units`` attribute; ``status`` (``"ok"``, ``"failed"``, ``"missing"``),
   ``error`` and ``case_key`` too. Wall times are left out (they live in ``DIR/runlog.jsonl``).
 - ``sweep.csv``: one row per point: the axis values, ``status``, ``case_key``, the metrics and
-  ``error``.
+  ``error``; header cells ``name [unit]`` as in ``timeseries.csv`` (the three text columns
+  without), read back by :func:`read_sweep_csv`.
 - ``failures.json``: the failed points with their errors.
 
 Library use (``caudal reproduce`` uses the same API)::
@@ -92,6 +93,7 @@ from caudal.sweep.table import (
     flatten_summary,
     load_table,
     metric_unit,
+    read_sweep_csv,
     write_table,
 )
 from caudal.sweep.worker import run_one
@@ -119,4 +121,5 @@ __all__ = [
     "default_jobs",
     "metric_unit",
     "flatten_summary",
+    "read_sweep_csv",
 ]

@@ -29,6 +29,8 @@ __all__ = [
     "write_table",
     "metric_unit",
     "flatten_summary",
+    "read_sweep_csv",
+    "TEXT_COLUMNS",
     "LEFT_OUT",
     "TABLE_FILES",
 ]
@@ -37,6 +39,10 @@ LEFT_OUT = ("numerics_wall_seconds",)
 """Summary scalars not put in the table: they differ between otherwise identical runs."""
 
 TABLE_FILES = ("sweep.nc", "sweep.csv", "failures.json")
+
+TEXT_COLUMNS = ("status", "case_key", "error")
+"""The columns of ``sweep.csv`` that hold text, without a unit; every other header cell is
+``name [unit]`` with the registry's unit."""
 
 def metric_unit(name: str, whole_fin: bool = False) -> str:
     """Unit of a flattened summary scalar, from the registry (:func:`caudal.quantities.unit`;
@@ -137,6 +143,21 @@ class SweepTable:
             names.update(dict.fromkeys(row))
         return list(names)
 
+    def whole_fin(self) -> bool:
+        """Whether the table's loads are the whole fin's (:func:`caudal.quantities.whole_fin_of`
+        of its summaries)."""
+        from caudal.quantities import whole_fin_of
+
+        return any(whole_fin_of(r.summary) for r in self.records if r.summary is not None)
+
+    def units(self) -> dict[str, str]:
+        """``{column: unit}`` of ``sweep.csv``'s axis and metric columns, from the schema and
+        the registry (a pure number ``"1"``)."""
+        whole = self.whole_fin()
+        out = {key: _key_unit(key) for d in self.dims for key in d.keys}
+        out.update({m: metric_unit(m, whole) for m in self.metric_names()})
+        return out
+
     def failures(self) -> list[Record]:
         """Records with status ``"failed"``."""
         return [r for r in self.records if r.status == "failed"]
@@ -179,13 +200,13 @@ class SweepTable:
                 coords[d.name] = xr.Variable((d.name,), np.arange(d.size), {"units": "1"})
             for key, column in zip(d.keys, d.values, strict=True):
                 spec = key_of(key)  # [drive.*] and [joints.*] keys too
-                unit = "1" if spec.unit == "-" else spec.unit
+                unit = _key_unit(key)
                 if any(isinstance(v, str) for v in column):  # e.g. gear_ratio = "optimal"
                     column = tuple(str(v) for v in column)
                 coords[key] = xr.Variable((d.name,), np.asarray(column),
                                           {"units": unit, "long_name": spec.doc})
         data: dict[str, Any] = {}
-        whole = "aspect_ratio" in self.metric_names()  # a fin with a span: whole-fin loads
+        whole = self.whole_fin()
         for metric in self.metric_names():
             data[metric] = xr.Variable(names, self.values(metric),
                                        {"units": metric_unit(metric, whole),
@@ -202,7 +223,8 @@ class SweepTable:
             "title": "caudal sweep: case summaries over the sweep axes",
             "source": f"caudal {__version__}",
             "Conventions": CF_CONVENTIONS,
-            "comment": "SI units, per unit span; frames and signs in docs/conventions.md",
+            "comment": (f"SI units, {'the whole fin' if whole else 'per unit span'}; frames "
+                        "and signs in docs/conventions.md"),
             "axes": json.dumps([d.to_json()["keys"] for d in self.dims]),
             "fixed_case_toml": tomli_w.dumps(self.fixed),
             "failed": len(self.failures()),
@@ -211,18 +233,63 @@ class SweepTable:
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def csv_text(self) -> str:
-        """``sweep.csv``: axis values, ``status``, ``case_key``, the metrics and ``error``."""
+        """``sweep.csv``: axis values, ``status``, ``case_key``, the metrics and ``error``; header
+        cells ``name [unit]`` (:meth:`units`) as in ``timeseries.csv``, the text columns
+        (:data:`TEXT_COLUMNS`) without; :func:`read_sweep_csv` reads it back."""
+        from caudal.output.columns import header_cell
+
         axis_keys = [k for d in self.dims for k in d.keys]
         metrics = self.metric_names()
+        units = self.units()
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
-        writer.writerow([*axis_keys, "status", "case_key", *metrics, "error"])
+        writer.writerow([*(header_cell(k, units[k]) for k in axis_keys), "status", "case_key",
+                         *(header_cell(m, units[m]) for m in metrics), "error"])
         for record, row in zip(self.records, self._flat, strict=True):
             error = (f"{record.error.get('type')}: {record.error.get('message')}"
                      if record.error else "")
             writer.writerow([*(_text(record.values[k]) for k in axis_keys), record.status,
                              record.key or "", *(_text(row.get(m)) for m in metrics), error])
         return buffer.getvalue()
+
+
+def _key_unit(key: str) -> str:
+    """The unit of a dotted case key (``"1"`` for a pure number)."""
+    unit = key_of(key).unit
+    return "1" if unit in ("-", "") else unit
+
+
+def read_sweep_csv(path: str | Path) -> dict[str, tuple[list[Any], str]]:
+    """The columns of a ``sweep.csv`` (:meth:`SweepTable.csv_text`), the one reader of it.
+
+    Returns
+    -------
+    dict
+        name -> (values, unit): in a column with a unit a number is a float, ``true`` /
+        ``false`` a bool, an empty cell None and any other cell its text (a label such as
+        ``optimal``); the text columns (unit ``""``) are their text.
+
+    Raises
+    ------
+    caudal.errors.InputError
+        If the file is missing or empty, or a row is ragged.
+    """
+    from caudal.output.columns import read_csv_cells
+
+    return {name: ([_value(c) for c in cells] if unit else cells, unit)
+            for name, (cells, unit) in read_csv_cells(path).items()}
+
+
+def _value(cell: str) -> Any:
+    """A cell of a ``sweep.csv`` column with a unit, as :func:`_text` wrote it."""
+    if cell == "":
+        return None
+    if cell in ("true", "false"):
+        return cell == "true"
+    try:
+        return float(cell)
+    except ValueError:
+        return cell
 
 
 def _text(value: Any) -> str:
