@@ -231,8 +231,9 @@ def write_front(design: Design, points: Sequence[Evaluation],
     with atomic_path(folder / "pareto.nc") as tmp:
         ds.to_netcdf(tmp, engine="h5netcdf")
     written.append(folder / "pareto.nc")
+    whole = any(whole_fin_of(ev.row) for ev in points if ev.row)
     fig = pareto_figure(design.objectives, [ev.objectives for ev in everything if ev.feasible],
-                        [ev.objectives for ev in points])
+                        [ev.objectives for ev in points], whole_fin=whole)
     with atomic_path(folder / "pareto.png") as tmp:
         fig.savefig(tmp, dpi=120)
     written.append(folder / "pareto.png")

@@ -12,7 +12,7 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-__all__ = ["LABELS", "CASE_UNITS", "figure", "case_title"]
+__all__ = ["LABELS", "SYMBOLS", "figure", "case_title", "input_text"]
 
 LABELS = {
     "h_star": ("h*", ""),
@@ -25,6 +25,28 @@ LABELS = {
     "phase_deg": ("phi", " deg"),
     "alpha_deg": ("alpha", " deg"),
 }
+"""Symbol and unit text of the motion inputs (the units are the schema's, :func:`input_text`)."""
+
+SYMBOLS = {**{name: symbol for name, (symbol, _) in LABELS.items()},
+           "speed": "U", "chord": "c", "thickness": "t/c", "pivot": "b*", "mass": "m",
+           "inertia": "I_zz", "x_cg": "x_G", "density": "rho", "span": "span", "taper": "taper",
+           "parallel_stiffness": "k", "series_stiffness": "k_s"}
+"""Symbols of the case keys a title states."""
+
+
+def input_text(dotted: str, value: Any, fmt: str = "g") -> str:
+    """``symbol = value unit`` of a case input, its unit from the schema
+    (:func:`caudal.config.overrides.key_of`; none for a pure number)."""
+    from caudal.config.overrides import key_of
+
+    name = dotted.rpartition(".")[2]
+    try:
+        unit = key_of(dotted).unit
+    except Exception:  # a key the schema does not know: no unit is guessed
+        unit = ""
+    number = format(value, fmt) if isinstance(value, int | float) else str(value)
+    shown = "" if unit in ("-", "", "1") else f" {unit}"
+    return f"{SYMBOLS.get(name, name)} = {number}{shown}"
 
 
 def figure(width: float, height: float, margins: dict[str, float] | None = None) -> Figure:
@@ -37,17 +59,17 @@ def figure(width: float, height: float, margins: dict[str, float] | None = None)
     return fig
 
 
-def _joint_text(spec: Any, joint: str, prescribed: str) -> str:
-    """The joint's amplitude when prescribed; 'yaw free (k = 2)' when it is a free joint."""
-    if spec is None:
-        return prescribed
-    springs = [f"k = {spec.parallel_stiffness:g}"] + (
-        [f"k_s = {spec.series_stiffness:g}"] if spec.series_stiffness else [])
+def _joint_text(spec: Any, joint: str) -> str:
+    """'yaw free (k = 2 N m/rad per m)': a free joint and its springs, with their units."""
+    springs = [input_text(f"joints.{joint}.parallel_stiffness", spec.parallel_stiffness)] + (
+        [input_text(f"joints.{joint}.series_stiffness", spec.series_stiffness)]
+        if spec.series_stiffness else [])
     return f"{joint} free ({', '.join(springs)})"
 
 
 def case_title(case: Any) -> str:
-    """Two-line title with the case's motion inputs and the derived motion.
+    """Two-line title stating each input of the case once, with its unit: the motion as given,
+    then the motion derived from it (what was not given), the flow and the foil (a fin's span).
 
     Parameters
     ----------
@@ -55,25 +77,26 @@ def case_title(case: Any) -> str:
         Resolved case.
     """
     motion = case.motion
-    given = ", ".join(
-        f"{LABELS[k][0]} = {v:g}{LABELS[k][1]}" for k, v in case.motion_keys if k in LABELS
-    )
-    foil = (
-        f"U = {case.fluid.speed:g} m/s, c = {case.foil.chord:g} m, t/c = {case.foil.thickness:g}, "
-        f"b* = {case.foil.pivot:.3g}"
-    )
-    if motion.kind == "harmonic":
-        free = {spec.name: spec for spec in getattr(case, "joints", ())}
-        derived = ", ".join([f"f = {motion.frequency:.4g} Hz",
-                             _joint_text(free.get("sway"), "sway", f"h0 = {motion.h0:.4g} m"),
-                             _joint_text(free.get("yaw"), "yaw",
-                                         f"theta0 = {math.degrees(motion.theta0):.4g} deg")])
-        return f"harmonic: {given}\n{derived}; {foil}"
-    return f"impulsive start: {given}\n{foil}"
-
-
-
-
-CASE_UNITS = {"speed": ("U", "m/s"), "chord": ("c", "m"), "thickness": ("t/c", ""),
-               "pivot": ("b*", ""), "mass": ("m", "kg/m"), "inertia": ("I_zz", "kg m^2/m"),
-               "x_cg": ("x_G", "m"), "density": ("rho", "kg/m^3")}
+    given = dict(case.motion_keys)
+    stated = ", ".join(input_text(f"motion.{k}", v) for k, v in case.motion_keys if k in LABELS)
+    foil = [input_text("fluid.speed", case.fluid.speed), input_text("foil.chord", case.foil.chord),
+            input_text("foil.thickness", case.foil.thickness),
+            input_text("foil.pivot", case.foil.pivot, ".3g")]
+    if case.foil.span is not None:
+        foil.append(input_text("foil.span", case.foil.span, ".4g"))
+        if case.foil.planform != "rectangular":
+            foil.append(f"{case.foil.planform} planform")
+        if case.foil.taper is not None:
+            foil.append(input_text("foil.taper", case.foil.taper))
+    if motion.kind != "harmonic":
+        return f"impulsive start: {stated}\n{', '.join(foil)}"
+    free = {spec.name: spec for spec in getattr(case, "joints", ())}
+    derived = [] if "frequency" in given else [input_text("motion.frequency", motion.frequency,
+                                                          ".4g")]
+    for joint, key, value in (("sway", "h0", motion.h0),
+                              ("yaw", "theta0_deg", math.degrees(motion.theta0))):
+        if joint in free:
+            derived.append(_joint_text(free[joint], joint))
+        elif key not in given:
+            derived.append(input_text(f"motion.{key}", value, ".4g"))
+    return f"harmonic: {stated}\n{'; '.join(filter(None, (', '.join(derived), ', '.join(foil))))}"

@@ -13,10 +13,31 @@ from caudal.plots.common import figure
 __all__ = ["pareto_figure", "evaluations_figure"]
 
 
+def _objective_label(name: str, whole_fin: bool, suffix: str = "") -> str:
+    """``name [unit]`` of an objective (the registry's unit, the whole fin's for a fin)."""
+    from caudal.quantities import unit
+
+    try:
+        return f"{name} [{unit(name, whole_fin)}]{suffix}"
+    except KeyError:
+        return f"{name}{suffix}"
+
+
+def _variable_label(key: str) -> str:
+    """``key [unit]`` of a design variable (its case key's unit from the schema)."""
+    from caudal.config.overrides import key_of
+
+    try:
+        unit = key_of(key).unit
+    except Exception:  # not a case key: no unit is guessed
+        return key
+    return f"{key} [{'1' if unit in ('-', '') else unit}]"
+
+
 def pareto_figure(objectives: Sequence[Any], feasible: Sequence[Sequence[float]],
-                  front: Sequence[Sequence[float]]) -> Figure:
-    """The two objectives of every feasible evaluation (grey) and the non-dominated front."""
-    from caudal.quantities import quantity
+                  front: Sequence[Sequence[float]], whole_fin: bool = False) -> Figure:
+    """The two objectives of every feasible evaluation (grey) and the non-dominated front
+    (``whole_fin``: the design is a fin's, its loads the whole fin's)."""
 
     fig = figure(6.5, 5.0)
     ax = fig.subplots()
@@ -26,13 +47,8 @@ def pareto_figure(objectives: Sequence[Any], feasible: Sequence[Sequence[float]]
     if front:
         f = np.asarray(front, dtype=float)
         ax.plot(f[:, 0], f[:, 1], "-o", color="C3", ms=6, label="Pareto front")
-    labels = []
-    for o in objectives:
-        try:
-            q = quantity(o.name)
-            labels.append(f"{o.name} [{q.unit}] ({'max' if o.maximize else 'min'})")
-        except KeyError:
-            labels.append(f"{o.name} ({'max' if o.maximize else 'min'})")
+    labels = [_objective_label(o.name, whole_fin, f" ({'max' if o.maximize else 'min'})")
+              for o in objectives]
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
     ax.grid(alpha=0.3)
@@ -44,14 +60,12 @@ def pareto_figure(objectives: Sequence[Any], feasible: Sequence[Sequence[float]]
 def evaluations_figure(design: Any, evaluations: Sequence[Any]) -> Figure:
     """The first objective of every evaluation in order (feasible filled, infeasible open,
     failed as crosses on the axis), and, for one objective, the objective against each
-    variable (numbers; a categorical variable by choice)."""
-    from caudal.quantities import quantity
+    variable (numbers; a categorical variable by choice), each with its unit."""
+    from caudal.quantities import whole_fin_of
 
     objective = design.objectives[0]
-    try:
-        label = f"{objective.name} [{quantity(objective.name).unit}]"
-    except KeyError:
-        label = objective.name
+    whole = any(whole_fin_of(ev.row) for ev in evaluations if ev.status == "ok" and ev.row)
+    label = _objective_label(objective.name, whole)
     panels = 1 + (len(design.variables) if len(design.objectives) == 1 else 0)
     fig = figure(4.2 * min(panels, 3), 3.6 * ((panels + 2) // 3))
     axes = np.atleast_1d(fig.subplots((panels + 2) // 3, min(panels, 3))).ravel()
@@ -84,7 +98,7 @@ def evaluations_figure(design: Any, evaluations: Sequence[Any]) -> Figure:
                     if face != "none" else "C1")
         if v.choices:
             ax.set_xticks(range(len(v.choices)), [str(c) for c in v.choices])
-        ax.set_xlabel(v.key)
+        ax.set_xlabel(_variable_label(v.key))
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     for ax in axes[panels:]:

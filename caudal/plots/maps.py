@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from caudal.plots.common import CASE_UNITS, LABELS, figure
+from caudal.plots.common import LABELS, SYMBOLS, figure, input_text
 
 __all__ = ["plot_map", "plot_lines"]
 
@@ -41,12 +41,11 @@ def _fixed_text(dataset: Any, shown: set[str]) -> str:
     parts = []
     for name, value in fixed.get("motion", {}).items():
         if name in LABELS and f"motion.{name}" not in shown:
-            parts.append(f"{LABELS[name][0]} = {value:g}{LABELS[name][1]}")
+            parts.append(input_text(f"motion.{name}", value))
     for section in ("fluid", "foil"):
         for name, value in fixed.get(section, {}).items():
-            if name in CASE_UNITS and name != "density" and f"{section}.{name}" not in shown:
-                symbol, unit = CASE_UNITS[name]
-                parts.append(f"{symbol} = {value:.4g}{' ' + unit if unit else ''}")
+            if name in SYMBOLS and name != "density" and f"{section}.{name}" not in shown:
+                parts.append(input_text(f"{section}.{name}", value, ".4g"))
     for joint, table in fixed.get("joints", {}).items():
         if isinstance(table, dict) and table.get("mode") == "free":
             parts.append(f"{joint} free")
