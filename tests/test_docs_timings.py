@@ -56,6 +56,7 @@ def test_the_check_finds_what_it_should() -> None:
     assert typed_durations("takes about five minutes")
     assert typed_durations("```sh\ncaudal sweep x   # ~1 min on 2 cores\n```")
     assert typed_durations("each case 12 ms")
-    assert not typed_durations("<!-- numbers: begin (x) -->\n| run | 3.71 s |\n<!-- numbers: end -->")
+    assert not typed_durations("<!-- numbers: begin (x) -->\n| run | 3.71 s |\n"
+                               "<!-- numbers: end -->")
     assert not typed_durations("the error `period 0.37 s does not fit`; speed 0.4 m/s, 5 m/s^2")
     assert not typed_durations("a second vortex; the second harmonic; 4 GB")

@@ -20,7 +20,8 @@ UNITS = {"U": "m/s", "c": "m", "f": "Hz", "h0": "m", "theta0": "deg", "alpha0": 
          "b*": "", "k": "N m/rad per m", "k_s": "N m/rad per m"}
 """The unit every stated input must carry (none for a pure number), from the case file's keys."""
 
-PART = re.compile(r"(?P<symbol>[A-Za-z_*/0-9]+) = (?P<value>-?[0-9.e+-]+)(?: (?P<unit>[^,;()\n]+))?")
+PART = re.compile(r"(?P<symbol>[A-Za-z_*/0-9]+) = (?P<value>-?[0-9.e+-]+)"
+                  r"(?: (?P<unit>[^,;()\n]+))?")
 
 
 def stated(title: str) -> list[tuple[str, str]]:
