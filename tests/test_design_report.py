@@ -23,7 +23,7 @@ numerics = {steps_per_cycle = 32, cycles = 4, average_cycles = 1}
 [variables]
 "motion.st_te" = [0.15, 0.45]
 "foil.profile" = ["joukowski", "naca"]     # a categorical over a 2-D key
-"foil.thickness" = {choices = [0.12, 0.5]}  # 0.5 is refused with the NACA profile: it fails
+"foil.thickness" = {choices = [0.12, 0.3]}  # 0.3 is refused with the NACA profile: it fails
 
 [objectives]
 maximize = "efficiency"
@@ -70,7 +70,7 @@ def test_every_failure_is_counted_listed_and_a_dead_choice_named(
     out, printed, _ = designed
     rows = _rows(out)
     failed = [r for r in rows if r["status"] != "ok"]
-    forced = [r for r in rows if r["foil.profile"] == "naca" and r["foil.thickness"] == "0.5"]
+    forced = [r for r in rows if r["foil.profile"] == "naca" and r["foil.thickness"] == "0.3"]
     assert forced and all(r in failed for r in forced)  # the refused combination failed
     text = (out / "design.md").read_text()
     head = f"{len(failed)} of {len(rows)} evaluations failed"
@@ -79,7 +79,7 @@ def test_every_failure_is_counted_listed_and_a_dead_choice_named(
         assert r["error"] and r["error"] in text and r["error"] in printed
     table = text.split("## The best design of each choice of foil.thickness", 1)[1]
     table = table.split("\n## ", 1)[0]
-    thick = [r for r in rows if r["foil.thickness"] == "0.5"]
+    thick = [r for r in rows if r["foil.thickness"] == "0.3"]
     if all(r["status"] != "ok" for r in thick):
         assert re.search(r"\| 0\.5 \| NONE SUCCEEDED \|", table), table
     assert "## The best design of each choice of foil.profile" in text

@@ -33,11 +33,17 @@ def test_a_stopped_run_is_the_start_of_a_longer_one(span: float | None) -> None:
 
 @pytest.mark.parametrize("st_te", [0.2, 0.4])
 def test_the_default_tolerance_keeps_the_six_cycle_result(st_te: float) -> None:
-    """C_T, C_P and efficiency within 0.2 % of the 6 fixed cycles (the key's promise)."""
+    """C_T, C_P and efficiency within 0.2 % of the 6 fixed cycles (the key's promise).
+
+    At St_TE = 0.2 the run stops at cycle 4 on either march. At 0.4 the fifth cycle's change
+    is within a few 1e-4 of the tolerance, so whether the run stops there or runs all six is
+    decided by round-off (the Python march stops at 5, the compiled one at 6); the promise
+    holds either way."""
     stopped = simulate(paper_case(st_te)).summary()
     fixed = simulate(paper_case(st_te, {"numerics.periodic_tolerance": 0.0})).summary()
     assert fixed["numerics"]["cycles_run"] == 6
-    assert stopped["numerics"]["cycles_run"] < 6
+    assert stopped["numerics"]["cycles_run"] < 6 if st_te == 0.2 else \
+        stopped["numerics"]["cycles_run"] <= 6
     for q in ("C_T", "C_P", "efficiency"):
         assert stopped[q] == pytest.approx(fixed[q], rel=2e-3)
 

@@ -141,7 +141,8 @@ def _strip_theory(case: Case, planform: Planform,
         free = _whole_fin_free(free, b)
     else:
         flow = last_cycle(simulate_flow(inputs.foil, inputs.motion, inputs.settings, progress,
-                                        recorder, inputs.stop), case)
+                                        recorder, inputs.stop, observe_steps=recorder.steps),
+                          case)
     checks = check_flow(case, flow, recorder).as_dict()
     if case.physics.viscous_drag:
         flow = with_profile_drag(flow, drag_loads(case, flow.heave_velocity, flow.pitch,

@@ -2,7 +2,7 @@
 of a grid of vortex rings, and the march of a rigid fin with its shed wake.
 
 Every kernel takes flat arrays and scalars and returns arrays (docs/STYLE: compiled code that
-stays readable); :mod:`caudal.flow.lattice.reference` holds their slow numpy twins. A *grid*
+stays readable); ``tests/test_vortex_lattice.py`` holds their slow numpy twins. A *grid*
 is an array ``(rows, columns, 3)`` of ring corners; ring ``(i, j)`` has its front leg on row
 ``i`` and its back leg on row ``i + 1`` and is traversed ``F_j -> B_j -> B_j+1 -> F_j+1``, so
 that a positive circulation turns right-handed about ``(B_j+1 - F_j) x (F_j+1 - B_j)``.
