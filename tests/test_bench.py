@@ -63,7 +63,9 @@ def _fake_results() -> dict[str, Any]:
             "max_pointwise_rel_error": 1e-9}
     return {"machine": bench.machine(), "pair_n": 2000, "pair_rate": 3e9, "pair_rate_numpy": 4e7,
             "pair_rate_ratio": 75.0, "pair_error": 1e-15, "wake_sums_seconds": 0.002,
-            "case_seconds": 0.7, "case": {"vortices": 107}, "design_seconds": 0.031,
+            "case_seconds": 0.7, "case": {"vortices": 107, "steps": 1281},
+            "python_case_seconds": 0.6, "kernel_seconds": 0.06, "case_kernel_ratio": 2.5,
+            "design_seconds": 0.031,
             "design_seconds_mechanical": 0.022,
             "cycle_time_ratio": 1.95, "cycles_managed": {"seconds_20": 2.5, "vortices_20": 136},
             "large_wake": {"n": 20000, "wake": wake, "cloud": wake},

@@ -61,7 +61,9 @@ def bench_figures(bench: Mapping[str, Any]) -> dict[str, Any]:
             "cycle_time_ratio_off", "management_error_C_T", "management_error_C_P",
             "management_error_20_C_T", "management_error_20_C_P", "case_seconds",
             "run_seconds", "design_seconds", "design_seconds_mechanical", "coupled_cost_ratio",
-            "options_cost_ratio", "finite_span_cost_ratio", "reproduce_seconds")
+            "options_cost_ratio", "finite_span_cost_ratio", "reproduce_seconds",
+            "python_case_seconds", "kernel_seconds", "case_kernel_ratio",
+            "sweep_cases_per_second", "vortex_lattice_cost_ratio", "optimise_seconds")
     out: dict[str, Any] = {k: bench.get(k) for k in keys}
     out.update(nproc=m["nproc"], cpu=m["cpu"], python=m["python"], numpy=m["numpy"],
                numba=m["numba"], load_average=m.get("load_average_1min"),
@@ -151,10 +153,17 @@ def _bench_rows(b: Mapping[str, Any]) -> list[tuple[str, str, str]]:
          f"{_g(b['management_error_C_T'], '.1e')}, {_g(b['management_error_C_P'], '.1e')} "
          f"(after 20 cycles: {_g(b['management_error_20_C_T'], '.1e')}, "
          f"{_g(b['management_error_20_C_P'], '.1e')})", "< 0.5 %"),
-        ("one default case, 6 cycles x 256 steps (`case_seconds`)",
-         f"{_g(b['case_seconds'], '.3g')} s", "< 3 s"),
+        ("the default case: the compiled march stopped once periodic, the run checks, both "
+         "joints' spring designs (`case_seconds`; the Python march it replaced, same run: "
+         f"{_g(b.get('python_case_seconds'), '.3g')} s)", f"{_g(b['case_seconds'], '.3g')} s",
+         "<= 0.15 s"),
+        ("the same case over its wake sums alone (`case_kernel_ratio`; `kernel_seconds` "
+         f"{_g(b.get('kernel_seconds'), '.2g')} s)", _g(b.get("case_kernel_ratio"), ".3g"),
+         "<= 3"),
         ("`caudal run` of the default case, end to end, warm cache (`run_seconds`)",
-         f"{_g(b['run_seconds'], '.3g')} s", "<= 3 s"),
+         f"{_g(b['run_seconds'], '.3g')} s", "<= 1.5 s"),
+        ("a map of default cases through the sweep store, 2 workers "
+         "(`sweep_cases_per_second`)", _g(b.get("sweep_cases_per_second"), ".3g"), ">= 6"),
         ("one joint's drive design, every scheme priced with the example motor "
          "(`design_seconds`)", f"{_g(1e3 * b['design_seconds'])} ms "
          f"({_g(1e3 * b['design_seconds_mechanical'])} ms without a motor)", "< 50 ms"),
@@ -165,8 +174,12 @@ def _bench_rows(b: Mapping[str, Any]) -> list[tuple[str, str, str]]:
         ("default case as a fin of span 0.15 m (lifting line, 4 strips) against the 2-D "
          "section (`finite_span_cost_ratio`)", _g(b.get("finite_span_cost_ratio"), ".3g"),
          "<= 4"),
+        ("the same fin on the vortex lattice (6 x 20 panels) against the 2-D section "
+         "(`vortex_lattice_cost_ratio`)", _g(b.get("vortex_lattice_cost_ratio"), ".3g"), ""),
         ("`caudal reproduce`, the whole study on both cores (`reproduce_seconds`)",
-         f"{_g(b['reproduce_seconds'], '.3g')} s", "< 60 s"),
+         f"{_g(b['reproduce_seconds'], '.3g')} s", "<= 20 s"),
+        ("`caudal design examples/design_robot.toml` (`optimise_seconds`)",
+         f"{_g(b.get('optimise_seconds'), '.3g')} s", "<= 45 s"),
         (f"tree code against the direct sum at N = {b['large_wake_n']}: speed-up, max. "
          "relative error", f"{_g(b['tree_wake_speedup'])}x, {_g(b['tree_wake_error'], '.1g')} "
          f"(dense random cloud: {_g(b['tree_cloud_speedup'])}x, "
