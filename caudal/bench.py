@@ -73,6 +73,7 @@ from caudal.flow.kernels import (
 )
 from caudal.flow.solver import FlowResult, simulate_flow
 from caudal.processes import child_environment
+from caudal.simulation.metrics import HarmonicMetrics
 from caudal.validation import (
     CHORD,
     DEFAULT_CORE,
@@ -268,17 +269,23 @@ def bench_case(repeats: int = 3) -> dict[str, Any]:
     best = min(_wall(lambda: simulate(case)) for _ in range(max(1, repeats)))
     result = simulate(case)
     original = compiled.compilable
-    compiled.compilable = lambda *_: False  # type: ignore[assignment]
+    compiled.compilable = _never  # type: ignore[assignment]
     try:
         python = min(_wall(lambda: simulate(case)) for _ in range(max(1, min(2, repeats))))
     finally:
-        compiled.compilable = original  # type: ignore[assignment]
+        compiled.compilable = original
     kernel = bench_kernel_share(result.flow.time.size - 1)
     m = result.metrics
+    assert isinstance(m, HarmonicMetrics)
     return {"case_seconds": best, "python_case_seconds": python,
             "kernel_seconds": kernel, "case_kernel_ratio": best / kernel,
             "C_T": m.C_T, "C_P": m.C_P, "vortices": result.flow.n_vortices,
             "steps": result.flow.time.size}
+
+
+def _never(foil: object, settings: object) -> bool:
+    """A stand-in for :func:`caudal.flow.compiled.compilable`: the Python march everywhere."""
+    return False
 
 
 def _wall(fn: Callable[[], object]) -> float:

@@ -169,3 +169,29 @@ def test_the_surface_sums_equal_their_numpy_twins() -> None:
     want_dw = (1.0 / (zeta_s[:, None] - zeta_v) - 1.0 / (zeta_s[:, None] - img)) @ gamma / TWO_PI_I
     assert np.allclose(phi, want_phi, rtol=0, atol=1e-12 * np.max(np.abs(want_phi)))
     assert np.allclose(dw, want_dw, rtol=0, atol=1e-12 * np.max(np.abs(want_dw)))
+
+
+@pytest.mark.parametrize("fin", [{"span": 0.15},
+                                 {"span": 0.3, "planform": "tapered", "taper": 0.5}])
+def test_compiled_strips_equal_the_python_strips(fin: dict[str, object]) -> None:
+    """caudal.flow.compiled_span against the lifting line's Python march: every strip's loads
+    and onset velocity over the first 100 steps, and the counts."""
+    from caudal.api import make_case
+    from caudal.flow import compiled_span
+    from caudal.flow.lifting_line import simulate_span
+    from caudal.simulation.build import span_inputs
+
+    physics = {"span_control": "three_quarter"} if "taper" in fin else {}
+    case = make_case(foil=fin, physics=physics,
+                     numerics={"cycles": 2, "steps_per_cycle": 50, "average_cycles": 1})
+    inp = span_inputs(case)
+    assert compiled_span.compilable(inp.foils, inp.settings)
+    runs = [simulate_span(inp.foils, inp.planform, inp.span, inp.motion, inp.settings,
+                          compiled_march=flag) for flag in (False, True)]
+    py, fast = runs
+    for key in ("force_x", "force_y", "moment", "onset", "circulation"):
+        a, b = getattr(py, key), getattr(fast, key)
+        assert float(np.max(np.abs(a - b))) <= 1e-9 * float(np.max(np.abs(a))), key
+    for a, b in zip(py.strips, fast.strips, strict=True):
+        assert (a.n_vortices, a.merged, a.body_hits) == (b.n_vortices, b.merged, b.body_hits)
+        assert np.allclose(a.lesp, b.lesp, rtol=0, atol=1e-9 * float(np.max(np.abs(a.lesp))))

@@ -36,18 +36,20 @@ of a non-rectangular planform, and 3-D added mass (each strip has its 2-D added 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, field, fields
 
 import numpy as np
 from numpy.typing import NDArray
 
 from caudal.errors import DivergenceError
+from caudal.flow import compiled_span
 from caudal.flow.geometry import outline
 from caudal.flow.kinematics import (
     Motion,
     MotionState,
     Pose,
+    pose_arrays,
     pose_at,
     relative_pose,
     to_inertial,
@@ -425,7 +427,9 @@ def simulate_span(foils: Sequence[Foil], planform: Planform, span: SpanSettings,
                   motion: Motion, settings: Sequence[FlowSettings],
                   progress: Callable[[float], None] | None = None,
                   observers: Sequence[Observer | None] | None = None,
-                  stop: PeriodicStop | None = None) -> SpanResult:
+                  stop: PeriodicStop | None = None, *,
+                  observe_steps: Collection[int] | None = None,
+                  compiled_march: bool = True) -> SpanResult:
     """Simulate a fin of finite span (see the module notes).
 
     Parameters
@@ -446,6 +450,12 @@ def simulate_span(foils: Sequence[Foil], planform: Planform, span: SpanSettings,
     stop : PeriodicStop, optional
         Ends the run at the end of the first cycle at which every strip is periodic
         (:mod:`caudal.flow.periodic`).
+    observe_steps : collection of int, optional
+        The steps at which the observers need the flow; None: every step.
+    compiled_march : bool
+        Step the strips in compiled code (:mod:`caudal.flow.compiled_span`) where it covers
+        them and the observers are called at given steps only; False: the Python march below,
+        its readable twin, in every case.
 
     Returns
     -------
@@ -469,15 +479,23 @@ def simulate_span(foils: Sequence[Foil], planform: Planform, span: SpanSettings,
     n = first.n_steps
     time = first.time_step * np.arange(n + 1, dtype=np.float64)
     state = motion.state(time)
-    poses = [[pose_at(state, float(t), s.speed, f.pivot_x, i, s.origin)
-              for i, t in enumerate(time)] for f, s in zip(foils, settings, strict=True)]
     u_dt = first.speed * first.time_step
     q = outer_kernel(planform, span, n + 1, first.release_fraction * u_dt, u_dt,
                      *_control_geometry(planform, span))
     strips = [_start(f, s, n) for f, s in zip(foils, settings, strict=True)]
-    gamma, onset, last = _march(strips, poses, q, time,
-                                list(observers or [None] * len(strips)), first.snapshot_steps,
-                                progress, None if stop is None else (stop, state))
+    watchers = list(observers or [None] * len(strips))
+    ran = None
+    if (compiled_march and compiled_span.compilable(foils, settings)
+            and (observe_steps is not None or not any(watchers))):
+        ran = _march_compiled(strips, state, time, q, watchers, set(observe_steps or ()),
+                              progress, stop)
+    if ran is None:
+        poses = [[pose_at(state, float(t), s.speed, f.pivot_x, i, s.origin)
+                  for i, t in enumerate(time)] for f, s in zip(foils, settings, strict=True)]
+        strips = [_start(f, s, n) for f, s in zip(foils, settings, strict=True)]
+        ran = _march(strips, poses, q, time, watchers, first.snapshot_steps, progress,
+                     None if stop is None else (stop, state))
+    gamma, onset, last = ran
     if last < n:
         state, time, gamma, onset = (_head(strips, state, last), time[:last + 1],
                                      gamma[:last + 1], onset[:last + 1])
@@ -533,3 +551,87 @@ def _record(strip: _Strip, state: MotionState, time: FloatArray,
                       state.heave - arm * np.sin(state.pitch), strip.p, strip.lp, strip.shed,
                       tuple(strip.snaps), strip.wake.hits, int(strip.wake.gamma.size),
                       strip.wake.merged, strip.suction)
+
+
+def _march_compiled(strips: list[_Strip], state: MotionState, time: FloatArray, q: FloatArray,
+                    observers: Sequence[Observer | None], observed: set[int],
+                    progress: Callable[[float], None] | None, stop: PeriodicStop | None
+                    ) -> tuple[FloatArray, FloatArray, int] | None:
+    """:func:`_march` on the compiled strips (:mod:`caudal.flow.compiled_span`), the Python level
+    run only where it has work (observers, snapshots, the periodic stop, progress); the strips'
+    records are written into ``strips``. None when a wake outgrows the direct sums."""
+    n = time.size - 1
+    foils = [s.foil for s in strips]
+    settings = [s.settings for s in strips]
+    poses = [pose_arrays(state, time, s.speed, f.pivot_x, s.origin)
+             for f, s in zip(foils, settings, strict=True)]
+    stacked = tuple(np.ascontiguousarray(np.array([p[k] for p in poses])) for k in range(5))
+    march = compiled_span.new_span_state(len(strips), n, settings[0].speed)
+    arrays = compiled_span.strip_arrays(foils, settings)
+    snaps = set(settings[0].snapshot_steps)
+    ends = set(range(0, n + 1, stop.steps_per_cycle)) if stop is not None else set()
+    ticks = set(range(0, n + 1, max(1, n // 20))) if progress is not None else set()
+    first, last = 0, n
+    for i in sorted({k for k in observed | snaps | ends | ticks if 0 <= k <= n} | {n}):
+        status = compiled_span.march_span(march, arrays, stacked, q, first, i)  # type: ignore[arg-type]
+        if status == 2:
+            return None
+        if status == 1:
+            check_finite(int(march.status[1]), float(time[march.status[1]]), np.nan)
+        first = i + 1
+        _observe(strips, march, poses, observers, i, float(time[i]), i in observed,
+                 i in snaps)
+        if i in ends and stop is not None and _periodic_compiled(stop, i, march, state, time,
+                                                                  settings[0].speed):
+            last = i
+            break
+        if progress is not None:
+            progress(i / n if n else 1.0)
+    if last < n and progress is not None:
+        progress(1.0)
+    for j, strip in enumerate(strips):
+        count = int(march.ints[j, 0])
+        strip.wake = WakeState(march.z[j, :count].copy(), march.gamma[j, :count].copy(),
+                               int(march.ints[j, 1]), int(march.ints[j, 2]))
+        strip.p, strip.lp = march.impulse[j].copy(), march.angular_impulse[j].copy()
+        strip.shed, strip.suction = march.shed[j].copy(), march.suction[j].copy()
+    return march.circulation, march.onset, last
+
+
+def _strip_pose(poses: tuple[NDArray[np.complex128] | NDArray[np.float64], ...], i: int,
+                onset: float) -> Pose:
+    """Strip pose at step ``i`` relative to its onset flow ``i onset`` [m/s]."""
+    pose = Pose(complex(poses[0][i]), complex(poses[1][i]), complex(poses[2][i]),
+                float(poses[3][i]), complex(poses[4][i]), complex(poses[5][i]))
+    return relative_pose(pose, 1j * onset)
+
+
+def _observe(strips: list[_Strip], march: compiled_span.SpanState,
+             poses: Sequence[tuple[NDArray[np.complex128] | NDArray[np.float64], ...]],
+             observers: Sequence[Observer | None], i: int, time: float, observe: bool,
+             snapshot: bool) -> None:
+    """The observers and the mid-span strip's snapshot at step ``i`` of the compiled march."""
+    for j, strip in enumerate(strips):
+        watch = observers[j]
+        if not ((observe and watch is not None) or (snapshot and j == 0)):
+            continue
+        count = int(march.ints[j, 0])
+        pose = _strip_pose(poses[j], i, float(march.onset[i, j]))
+        gamma = march.gamma[j, :count].copy()
+        if observe and watch is not None:
+            watch(i, pose, march.zeta[j, :count].copy(), gamma, np.zeros(count, bool))
+        if snapshot and j == 0:
+            strip.snaps.append(WakeSnapshot(time, march.z[j, :count].copy(), gamma,
+                                            to_inertial(outline(strip.foil.cmap), pose)))
+
+
+def _periodic_compiled(stop: PeriodicStop, i: int, march: compiled_span.SpanState,
+                       state: MotionState, time: FloatArray, speed: float) -> bool:
+    """:func:`_periodic` on the compiled strips' records (forward speed ``speed`` [m/s])."""
+    end = i + 1
+    for j in range(march.z.shape[0]):
+        rel = speed + 1j * (state.heave_velocity[:end] - march.onset[:end, j])
+        if not stop.done(i, time, march.impulse[j], march.angular_impulse[j],
+                         rel.astype(np.complex128), state.heave_velocity, state.pitch_velocity):
+            return False
+    return True

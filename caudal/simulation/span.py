@@ -83,7 +83,8 @@ def simulate_fin(case: Case, progress: Callable[[float], None] | None = None) ->
         recorders = [recorder_for(case, f, s) for f, s in zip(inputs.foils, inputs.settings,
                                                               strict=True)]
         result = simulate_span(inputs.foils, inputs.planform, inputs.span, inputs.motion,
-                               inputs.settings, progress, recorders, inputs.stop)
+                               inputs.settings, progress, recorders, inputs.stop,
+                               observe_steps=set().union(*(r.steps for r in recorders)))
     checks: dict[str, float] = {}
     for j, (strip, recorder) in enumerate(zip(result.strips, recorders, strict=True)):
         try:
