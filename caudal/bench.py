@@ -269,7 +269,7 @@ def bench_case(repeats: int = 3) -> dict[str, Any]:
     best = min(_wall(lambda: simulate(case)) for _ in range(max(1, repeats)))
     result = simulate(case)
     original = compiled.compilable
-    compiled.compilable = _never  # type: ignore[assignment]
+    compiled.compilable = _never
     try:
         python = min(_wall(lambda: simulate(case)) for _ in range(max(1, min(2, repeats))))
     finally:
