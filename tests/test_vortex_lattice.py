@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from caudal.flow.kinematics import ImpulsiveStart
-from caudal.flow.lattice.kernels import grid_velocity, ring_velocities
+from caudal.flow.lattice.kernels import grid_velocity, ring_velocities, wake_velocity
 from caudal.flow.lattice.mesh import build_lattice
 from caudal.flow.lattice.steady import steady_lattice
 from caudal.flow.lattice.unsteady import simulate_lattice
@@ -63,6 +63,20 @@ def test_grid_sum_over_segments_equals_sum_over_rings() -> None:
     np.testing.assert_allclose(grid_velocity(points, grid, gamma, 2),
                                np.einsum("prk,r->pk", ring_velocities(points, grid[:3]),
                                          gamma[:2].ravel()), rtol=1e-11, atol=1e-14)
+
+
+def test_wake_sum_in_one_pass_matches_the_grid_sum() -> None:
+    """The march's wake kernel (corner distances shared, rows oldest first) is the grid sum
+    over the rows read newest first, to round-off, for every number of rings shed."""
+    rng = np.random.default_rng(3)
+    wake = np.ascontiguousarray(_grid(rng, rows=5, cols=4))
+    gamma = rng.standard_normal((5, 4))
+    points = rng.uniform(-3, 3, (8, 3)) + np.array([0.0, 0.6, 2.0])
+    for rings in range(6):
+        want = grid_velocity(points, wake[rings::-1], gamma[rings - 1::-1] if rings else gamma,
+                             rings)
+        np.testing.assert_allclose(wake_velocity(points, wake, gamma, rings), want,
+                                   rtol=1e-11, atol=1e-14)
 
 
 def test_small_ring_far_field_is_a_dipole() -> None:

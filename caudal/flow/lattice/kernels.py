@@ -25,6 +25,7 @@ CORE = 1e-6
 """A point closer to a segment's line than CORE times the segment's length gets no velocity
 from it (the filament is singular; the cut-off only removes a segment's own 0/0)."""
 _FOUR_PI = 4.0 * math.pi
+_FAST = {"reassoc", "contract", "nsz"}  # as caudal.flow.kernels: no "arcp", "nnan", "ninf"
 
 
 @numba.njit(cache=True, inline="always")
@@ -203,17 +204,17 @@ def march(collocation: FloatArray, normal: FloatArray, area: FloatArray, center:
                 a = _area_vector(wake[n, j], wake[n - 1, j], wake[n - 1, j + 1], wake[n, j + 1])
                 wake_impulse += density * wake_gamma[n - 1, j] * a
         points = _place(collocation, c, s, x0, y0)
+        at = _place(mids, c, s, x0, y0)
+        # the wake at the collocation points and the segments' midpoints, in one pass
+        induced = wake_velocity(np.concatenate((points, at)), wake, wake_gamma, n)
         normals = _rotate(normal, c, s)
         kinematic = _motion_velocity(points - np.array([x0, y0, 0.0]), speed,
                                      heave_velocity[n], pitch_velocity[n])
-        induced = _wake_velocity(points, wake, wake_gamma, n)
-        rhs = np.sum((kinematic - induced) * normals, axis=1)
+        rhs = np.sum((kinematic - induced[:rings]) * normals, axis=1)
         g = inverse @ rhs
         gamma[n] = g
         # the Kutta-Joukowski force on each bound segment
-        at = _place(mids, c, s, x0, y0)
-        rel = _rotate(_bound_velocity(leg_bound, g), c, s) + _wake_velocity(
-            at, wake, wake_gamma, n) - _motion_velocity(
+        rel = _rotate(_bound_velocity(leg_bound, g), c, s) + induced[rings:] - _motion_velocity(
             at - np.array([x0, y0, 0.0]), speed, heave_velocity[n], pitch_velocity[n])
         dl = _rotate(vectors, c, s)
         f = np.zeros(3)
@@ -249,15 +250,67 @@ def march(collocation: FloatArray, normal: FloatArray, area: FloatArray, center:
     return gamma, force, moment, impulse
 
 
-@numba.njit(cache=True)
-def _wake_velocity(points: FloatArray, wake: FloatArray, wake_gamma: FloatArray,
-                   n: int) -> FloatArray:
-    """Velocity of the wake's rings shed before step ``n``: ring ``k`` spans corner rows
-    ``k`` (aft, older) and ``k + 1``; :func:`grid_velocity` takes the front row first, so the
-    rows are read newest first."""
-    if n == 0:
-        return np.zeros_like(points)
-    return grid_velocity(points, wake[n::-1], wake_gamma[n - 1::-1], n)
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy", boundscheck=False)
+def wake_velocity(points: FloatArray, wake: FloatArray, wake_gamma: FloatArray,
+                  rings: int) -> FloatArray:
+    """Velocity [m/s] at each point of the first ``rings`` wake rings, in one pass: ring ``k``
+    spans corner rows ``k + 1`` (newer, its front) and ``k`` of ``wake`` with circulation
+    ``wake_gamma[k]`` [m^2/s]; summed over unique segments, each point's distances to the
+    corners computed once and shared by the segments that meet there: ``(points, 3)``.
+
+    The same sums as :func:`grid_velocity` over the rows read newest first, to round-off
+    (pure summation loops: fastmath with reassociation, contraction and no signed zeros
+    only, as :mod:`caudal.flow.kernels`)."""
+    out = np.zeros((points.shape[0], 3))
+    if rings == 0:
+        return out
+    cols, rows = wake.shape[1] - 1, rings + 1
+    span = np.zeros((rows, cols))  # row r, r -> r, j + 1
+    chord = np.zeros((rings, cols + 1))  # ring k, row k + 1 -> row k
+    for k in range(rings):
+        for j in range(cols):
+            span[k, j] += wake_gamma[k, j]
+            span[k + 1, j] -= wake_gamma[k, j]
+            chord[k, j] += wake_gamma[k, j]
+            chord[k, j + 1] -= wake_gamma[k, j]
+    dx, dy = np.empty((rows, cols + 1)), np.empty((rows, cols + 1))
+    dz, inv = np.empty((rows, cols + 1)), np.empty((rows, cols + 1))
+    for p in range(points.shape[0]):
+        px, py, pz = points[p, 0], points[p, 1], points[p, 2]
+        for r in range(rows):
+            for j in range(cols + 1):
+                x, y, z = px - wake[r, j, 0], py - wake[r, j, 1], pz - wake[r, j, 2]
+                dx[r, j], dy[r, j], dz[r, j] = x, y, z
+                inv[r, j] = 1.0 / math.sqrt(x * x + y * y + z * z)
+        ux = uy = uz = 0.0
+        for r in range(rows):
+            for j in range(cols):
+                a, b, c = _pair(dx[r, j], dy[r, j], dz[r, j], inv[r, j], dx[r, j + 1],
+                                dy[r, j + 1], dz[r, j + 1], inv[r, j + 1], span[r, j])
+                ux, uy, uz = ux + a, uy + b, uz + c
+        for k in range(rings):
+            for j in range(cols + 1):
+                a, b, c = _pair(dx[k + 1, j], dy[k + 1, j], dz[k + 1, j], inv[k + 1, j],
+                                dx[k, j], dy[k, j], dz[k, j], inv[k, j], chord[k, j])
+                ux, uy, uz = ux + a, uy + b, uz + c
+        out[p, 0], out[p, 1], out[p, 2] = ux, uy, uz
+    return out
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
+def _pair(x1: float, y1: float, z1: float, i1: float, x2: float, y2: float, z2: float,
+          i2: float, gamma: float) -> tuple[float, float, float]:
+    """The velocity [m/s] of a filament A -> B of circulation ``gamma`` at P from
+    ``r1 = P - A``, ``r2 = P - B`` and their inverse lengths (:func:`_segment`)."""
+    cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
+    cross2 = cx * cx + cy * cy + cz * cz
+    r0x, r0y, r0z = x1 - x2, y1 - y2, z1 - z2
+    r0sq = r0x * r0x + r0y * r0y + r0z * r0z
+    if cross2 <= (CORE * r0sq) ** 2:
+        return 0.0, 0.0, 0.0
+    dot = (r0x * (x1 * i1 - x2 * i2) + r0y * (y1 * i1 - y2 * i2) + r0z * (z1 * i1 - z2 * i2))
+    f = gamma * dot / (_FOUR_PI * cross2)
+    return f * cx, f * cy, f * cz
 
 
 @numba.njit(cache=True)
