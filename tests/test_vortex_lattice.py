@@ -112,24 +112,39 @@ def _steady_panels() -> list[tuple[float, float]]:
             for r in csv.DictReader(text.splitlines())]
 
 
-def _slope(aspect_ratio: float, nc: int = 12, ns: int = 24, shape: str = "rectangular"
-           ) -> float:
+def _slope(aspect_ratio: float, nc: int = 12, ns: int = 24, shape: str = "rectangular",
+           collocation: str = "angular") -> float:
     planform = Planform(aspect_ratio * CHORD, CHORD, shape)
     planform = Planform(aspect_ratio * planform.area / planform.span, CHORD, shape)
-    return steady_lattice(build_lattice(planform, 1 / 3, nc, ns), math.radians(2)).lift_slope
+    lattice = build_lattice(planform, 1 / 3, nc, ns, collocation)
+    return steady_lattice(lattice, math.radians(2)).lift_slope
 
 
 @pytest.mark.parametrize("aspect_ratio,panels", _steady_panels())
 def test_steady_lift_slope_matches_3d_panels(aspect_ratio: float, panels: float) -> None:
-    """Within 2 % of PteraSoftware's steady flat rectangular fins (same 12 x 24 mesh)."""
-    assert _slope(aspect_ratio) == pytest.approx(panels, rel=0.02)
+    """Within 2 % of PteraSoftware's steady flat rectangular fins on the same 12 x 24 mesh
+    with the same (span midpoint) collocation rule: the same scheme, another code."""
+    assert _slope(aspect_ratio, collocation="midpoint") == pytest.approx(panels, rel=0.02)
 
 
-@pytest.mark.parametrize("aspect_ratio", [1.0, 1.5, 2.0])
+@pytest.mark.parametrize("aspect_ratio", [1.0, 2.0, 4.0])
+def test_angular_collocation_is_the_converged_limit(aspect_ratio: float) -> None:
+    """The angular rule's lift slope does not move with the spanwise panels (12 -> 48, within
+    0.1 %) and is the limit of the midpoint rule, whose error falls as 1 / n_s: Richardson's
+    2 a(96) - a(48) of the midpoint rule within 0.2 % of the angular rule at 12 panels."""
+    angular = _slope(aspect_ratio, ns=12)
+    assert _slope(aspect_ratio, ns=48) == pytest.approx(angular, rel=1e-3)
+    limit = 2 * _slope(aspect_ratio, ns=96, collocation="midpoint") - _slope(
+        aspect_ratio, ns=48, collocation="midpoint")
+    assert limit == pytest.approx(angular, rel=2e-3)
+
+
+@pytest.mark.parametrize("aspect_ratio", [0.5, 1.0])
 def test_steady_lift_slope_matches_helmbold_at_low_aspect_ratio(aspect_ratio: float) -> None:
     """Helmbold's low-aspect-ratio formula, a = a0 / (sqrt(1 + k^2) + k), k = a0 / (pi AR),
-    within 3 % (it is 4-5 % above the lattice and the panels at AR 4 and 8, where it no
-    longer holds for a rectangular fin)."""
+    within 3 % for rectangular fins of AR 1 and below (converged lattice). At AR 1.5 and 2
+    the converged rectangular fin is 3.5 % and 5 % below it (the formula is built on elliptic
+    loading); at 12 x 24 panels the midpoint rule's +4 % error hid that."""
     k = 2 * math.pi / (math.pi * aspect_ratio)
     helmbold = 2 * math.pi / (math.sqrt(1 + k * k) + k)
     assert _slope(aspect_ratio) == pytest.approx(helmbold, rel=0.03)

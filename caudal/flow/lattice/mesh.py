@@ -8,6 +8,14 @@ Chordwise panels are uniform; spanwise panel edges are cosine-spaced across the 
 falls to zero. Each ring lies a quarter panel aft of its panel (its front leg on the panel's
 quarter line, the last row's back leg a quarter panel behind the trailing edge) and its
 collocation point is on the panel's three-quarter line (Katz and Plotkin, sec. 12.3).
+
+Across the span the collocation point sits by default at the panel's *angular* midpoint,
+``z = -(b/2) cos(pi (j + 1/2) / n_s)`` (the rule that goes with cosine spacing, as Multhopp's
+stations do), on the panel's three-quarter line interpolated linearly between its two edges.
+The panel's span midpoint (``collocation="midpoint"``, PteraSoftware's rule) puts the thin
+tip panels' points too far inboard: the lift slope then carries an error of order
+``1 / n_s`` (+4.6 % at AR 1 on 12 x 24 panels, +1.2 % on 12 x 96), where the angular rule is
+within 0.03 % of the same limit from 12 spanwise panels on (docs/theory.md, section 11).
 """
 
 from __future__ import annotations
@@ -20,7 +28,10 @@ from numpy.typing import NDArray
 from caudal.flow.lattice.kernels import ring_velocities
 from caudal.flow.planform import Planform
 
-__all__ = ["Lattice", "build_lattice"]
+__all__ = ["COLLOCATION_RULES", "Lattice", "build_lattice"]
+
+COLLOCATION_RULES = ("angular", "midpoint")
+"""Where across a panel's span its collocation point lies (module notes)."""
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -92,7 +103,8 @@ def _surface(planform: Planform, pivot: float, xi: FloatArray, z: FloatArray) ->
     return out
 
 
-def build_lattice(planform: Planform, pivot: float, chordwise: int, spanwise: int) -> Lattice:
+def build_lattice(planform: Planform, pivot: float, chordwise: int, spanwise: int,
+                  collocation: str = "angular") -> Lattice:
     """The ring lattice of a fin (module notes).
 
     Parameters
@@ -102,22 +114,31 @@ def build_lattice(planform: Planform, pivot: float, chordwise: int, spanwise: in
         b* [-] in [0, 1].
     chordwise, spanwise : int
         Panels along the chord (>= 1) and the span (>= 2).
+    collocation : {"angular", "midpoint"}
+        Where across each panel's span its collocation point lies (module notes).
     """
     if chordwise < 1 or spanwise < 2:
         raise ValueError("a lattice needs at least 1 chordwise and 2 spanwise panels")
+    if collocation not in COLLOCATION_RULES:
+        raise ValueError(f"collocation must be one of {COLLOCATION_RULES}, not {collocation!r}")
     nc, ns = chordwise, spanwise
     z = -0.5 * planform.span * np.cos(np.pi * np.arange(ns + 1) / ns)
     grid = _surface(planform, pivot, (np.arange(nc + 1) + 0.25) / nc, z)
     panels = _surface(planform, pivot, np.arange(nc + 1) / nc, z)
     three_quarter = _surface(planform, pivot, (np.arange(nc) + 0.75) / nc, z)
-    collocation = 0.5 * (three_quarter[:, :-1] + three_quarter[:, 1:])
+    if collocation == "angular":
+        across = -0.5 * planform.span * np.cos(np.pi * (np.arange(ns) + 0.5) / ns)
+        t = ((across - z[:-1]) / np.diff(z))[None, :, None]
+    else:
+        t = np.full((1, ns, 1), 0.5)
+    points = (1.0 - t) * three_quarter[:, :-1] + t * three_quarter[:, 1:]
     f0, f1, b0, b1 = grid[:-1, :-1], grid[:-1, 1:], grid[1:, :-1], grid[1:, 1:]
     area = 0.5 * np.cross(b1 - f0, f1 - b0)
     center = 0.25 * (panels[:-1, :-1] + panels[:-1, 1:] + panels[1:, :-1] + panels[1:, 1:])
     normal = np.zeros((nc * ns, 3))
     normal[:, 1] = 1.0
     legs, plus, minus, te = _segments(grid)
-    return Lattice(planform, pivot, nc, ns, grid, collocation.reshape(-1, 3), normal,
+    return Lattice(planform, pivot, nc, ns, grid, points.reshape(-1, 3), normal,
                    area.reshape(-1, 3), center.reshape(-1, 3), legs, plus, minus, te)
 
 
