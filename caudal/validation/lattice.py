@@ -16,12 +16,14 @@ from dataclasses import dataclass
 from importlib import resources
 
 from caudal.config.paper import paper_case
+from caudal.flow.kinematics import HarmonicMotion
 from caudal.flow.lattice.mesh import build_lattice
 from caudal.flow.lattice.unsteady import simulate_lattice
 from caudal.flow.planform import Planform
 from caudal.validation.span import PANEL_DATA
 
-__all__ = ["LatticeRow", "lattice_coefficients", "lattice_convergence", "panel_run"]
+__all__ = ["CONVERGENCE_MESHES", "LatticeRow", "lattice_coefficients", "lattice_convergence",
+           "panel_run"]
 
 
 @dataclass(frozen=True)
@@ -49,7 +51,9 @@ def lattice_coefficients(aspect_ratio: float, chordwise: int, spanwise: int,
     speed, rho = case.fluid.speed, case.fluid.density
     lattice = build_lattice(Planform(aspect_ratio * chord, chord), case.foil.pivot, chordwise,
                             spanwise)
-    period = 1.0 / case.motion.frequency
+    motion = case.motion
+    assert isinstance(motion, HarmonicMotion)
+    period = 1.0 / motion.frequency
     n = steps_per_cycle
     run = simulate_lattice(lattice, case.motion, speed, rho, period / n, cycles * n + 1)
     q = 0.5 * rho * speed**2 * lattice.planform.area
@@ -60,10 +64,15 @@ def lattice_coefficients(aspect_ratio: float, chordwise: int, spanwise: int,
                       speed * period / n / (chord / chordwise))
 
 
+CONVERGENCE_MESHES = ((6, 16, 40), (12, 16, 80), (24, 16, 160), (6, 16, 80), (12, 16, 160),
+                      (6, 16, 160), (6, 8, 80), (6, 32, 80))
+"""``(chordwise, spanwise, steps_per_cycle)`` of the convergence table: refinement at a fixed
+wake ratio U dt / (c / chordwise) of 0.8 (the first three, with 6 chordwise panels at 40 steps
+per cycle), of 0.4 (the next two), 0.2, and the spanwise panels alone."""
+
+
 def lattice_convergence(aspect_ratio: float = 2.0,
-                        meshes: Sequence[tuple[int, int, int]] = (
-                            (6, 8, 40), (6, 8, 80), (6, 8, 160), (12, 8, 80), (12, 8, 160),
-                            (24, 8, 160), (6, 20, 80)),
+                        meshes: Sequence[tuple[int, int, int]] = CONVERGENCE_MESHES,
                         cycles: int = 4) -> tuple[LatticeRow, ...]:
     """The convergence table of one fin: a :class:`LatticeRow` for each ``(chordwise,
     spanwise, steps_per_cycle)`` of ``meshes``."""
