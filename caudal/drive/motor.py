@@ -522,6 +522,30 @@ def _least(energies: FloatArray) -> int:
     return 0 if near[0] else i
 
 
+RESOLVED = 1e3
+"""How many rounding errors of the summed power magnitudes a battery energy may carry before a
+ratio search no longer trusts it (:func:`_resolved`)."""
+
+
+def _resolved(jm: JointMotion, motor: Motor, ratios: FloatArray) -> FloatArray:
+    """:func:`battery_energies` at ``ratios``, +inf where round-off cannot resolve them.
+
+    The energy is a sum over the cycle of powers whose magnitudes ``|tau omega| + R i^2`` can
+    dwarf it: the rotor's inertial power grows as n^2 and cancels over a cycle only in exact
+    arithmetic. Where :data:`RESOLVED` rounding errors of the magnitudes' sum exceed
+    :data:`FLAT` of the least such sum on the grid (the best-conditioned ratio's, about the
+    energy itself) the comparison of energies is noise (an ideal, fully
+    regenerating drive is indifferent to n, and its search would walk to a ratio of 1e8 where
+    the energy is a rounding error of 1e15 J), so those ratios are not candidates."""
+    energies = battery_energies(jm, motor, ratios)
+    ratio = np.asarray(ratios, float)[:, None]
+    omega, _, tau, _ = _torques(jm.velocity, jm.acceleration, jm.load, motor, ratio)
+    magnitude = (np.abs(tau * omega) + motor.resistance * (tau / motor.torque_constant) ** 2)
+    total = magnitude.sum(axis=1) * jm.dt
+    noise = RESOLVED * np.finfo(float).eps * total
+    return np.where(noise <= FLAT * float(np.min(total)), energies, np.inf)
+
+
 def optimal_gear_ratio(
     jm: JointMotion, motor: Motor, *, decades: float = 3.0, points: int = 49
 ) -> tuple[float, bool]:
@@ -557,8 +581,11 @@ def optimal_gear_ratio(
     centre = float(np.clip(np.log(ratio_scale(jm, motor)), lo, hi))
     for _ in range(int(np.ceil((hi - lo) / shift)) + 2):
         logs = _grid(centre, decades, points)
-        energies = battery_energies(jm, motor, np.exp(logs))
+        energies = _resolved(jm, motor, np.exp(logs))
         i = _least(energies)
+        if not np.isfinite(energies[i]) or any(
+                0 <= k < points and not np.isfinite(energies[k]) for k in (i - 1, i + 1)):
+            return float(np.exp(logs[i])), True  # at the edge of what round-off resolves
         if i == 0 and logs[0] > lo:
             centre = float(logs[0]) - shift / 2
         elif i == points - 1 and logs[-1] < hi:
