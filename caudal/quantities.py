@@ -59,7 +59,7 @@ SCHEMES = ("rigid", "constant", "variable", "optimal", "parallel", "parallel_var
 _SCHEMES_LONGEST_FIRST = tuple(sorted(SCHEMES, key=len, reverse=True))
 _SUBTABLES = ("electrical", "best")
 """Tables nested in a joint's design: a scheme's battery energy, the joint's best drive."""
-_GROUPS = ("numerics", "checks", "span", "battery", "self_propulsion")
+_GROUPS = ("numerics", "checks", "span", "battery", "self_propulsion", "free_swimming")
 
 
 @dataclass(frozen=True)
@@ -468,6 +468,50 @@ for _name, _unit, _text in (
         ("self_propulsion.runs", "1", "runs the self-propulsion search took"),
         ("self_propulsion.bracket_low", "m/s", "slower end of the bracket of the search"),
         ("self_propulsion.bracket_high", "m/s", "faster end of the bracket of the search")):
+    register(_name, _unit, _text)
+
+
+# the free-swimming robot (caudal.simulation.free_swim): its table and the body's time series
+for _name, _unit, _text in (
+        ("free_swimming.mean_speed", "m/s", "free body's mean forward speed over the last cycle"),
+        ("free_swimming.surge_amplitude", "m/s", "half the peak-to-peak forward speed of the "
+         "free body over the last cycle"),
+        ("free_swimming.sway_recoil", "m", "first-harmonic amplitude of the free body's sway "
+         "at its centre of mass (from its mean path)"),
+        ("free_swimming.yaw_recoil", "deg", "first-harmonic amplitude of the free body's yaw"),
+        ("free_swimming.fin_sway_amplitude", "m", "first-harmonic amplitude of the fin's pivot "
+         "sway in the water's frame (from the mean path)"),
+        ("free_swimming.fin_yaw_amplitude", "deg", "first-harmonic amplitude of the fin's angle "
+         "in the water's frame"),
+        ("free_swimming.mean_heading", "deg", "free body's mean heading over the last cycle"),
+        ("free_swimming.lateral_drift", "m/s", "free body's drift across its mean path"),
+        ("free_swimming.clamped_speed", "m/s", "clamped self-propelled speed (the first guess)"),
+        ("free_swimming.power", "W", "battery power with recoil: both joints at their "
+         "recommended drive, plus the hotel power"),
+        ("free_swimming.clamped_power", "W", "battery power of the clamped body at the free "
+         "mean speed"),
+        ("free_swimming.joint_power", "W", "mean mechanical power the joints deliver to the "
+         "fin with recoil"),
+        ("free_swimming.clamped_joint_power", "W", "mean power the clamped fin delivers to the "
+         "water at the free mean speed"),
+        ("free_swimming.sway_force_amplitude", "N", "first-harmonic amplitude of the sway "
+         "joint's force on the fin with recoil"),
+        ("free_swimming.yaw_moment_amplitude", "N m", "first-harmonic amplitude of the yaw "
+         "joint's moment on the fin with recoil"),
+        ("free_swimming.cycles", "1", "cycles of the free march"),
+        ("free_swimming.wall_seconds", "s", "wall time of the free march"),
+        ("free_swimming.surge_time_constant", "s", "body's mass with its added and the fin's "
+         "over the drag's slope at the clamped speed"),
+        ("free_swimming.added_sway", "kg", "body's sway added mass (given or slender-body)"),
+        ("free_swimming.added_yaw", "kg m^2", "body's yaw added inertia (given or "
+         "slender-body)"),
+        ("body_x", "m", "free body's centre of mass, forward from its start"),
+        ("body_y", "m", "free body's centre of mass, sideways from its start"),
+        ("body_heading", "rad", "free body's heading"),
+        ("body_yaw_rate", "rad/s", "free body's yaw rate"),
+        ("body_surge", "m/s", "free body's forward speed in its own axes"),
+        ("body_sway", "m/s", "free body's lateral speed in its own axes"),
+        ("fin_angle_free", "rad", "fin's angle in the water's frame with recoil")):
     register(_name, _unit, _text)
 
 

@@ -25,7 +25,13 @@ from caudal.config.joints import (
 from caudal.config.keys import coerce, show, typename
 from caudal.config.model import Case, CaseMotion, Fluid, Foil, Numerics, Physics
 from caudal.config.motors import drive_from_dict
-from caudal.config.robot import SPEED_DEPENDENT_MOTION, Robot, check_drag_speed, robot_from_dict
+from caudal.config.robot import (
+    SPEED_DEPENDENT_MOTION,
+    Robot,
+    check_drag_speed,
+    check_free_swimming,
+    robot_from_dict,
+)
 from caudal.config.schema import (
     GROUPS,
     MIN_STEPS_PER_CYCLE,
@@ -274,6 +280,7 @@ def case_from_dict(data: Mapping[str, Any], base: Path | None = None) -> Case:
     robot = None if robot_data is None else robot_from_dict(robot_data, base)
     if robot is not None:
         _check_robot(robot, foil, kind, data.get("motion", {}), fluid.speed)
+        check_free_swimming(robot, foil, physics, joints)
     return Case(fluid, foil, motion, numerics, motion_keys, drive, joints, physics, robot)
 
 

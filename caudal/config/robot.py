@@ -19,7 +19,8 @@ from caudal.config.keys import BOOL, NON_NEGATIVE, POSITIVE, Check, Key, coerce,
 from caudal.errors import CaseError
 
 __all__ = ["ROBOT_KEYS", "Robot", "robot_from_dict", "robot_to_dict", "read_drag_table",
-           "check_drag_speed", "SPEED_DEPENDENT_MOTION"]
+           "check_drag_speed", "SPEED_DEPENDENT_MOTION", "FREE_BODY_KEYS",
+           "check_free_swimming"]
 
 _TABLE = Check(lambda v: True, "a CSV path or {speed = [...], drag = [...]}")
 
@@ -40,6 +41,37 @@ ROBOT_KEYS: dict[str, Key] = {
                           "Find the forward speed at which the fin's mean thrust equals the "
                           "body's drag (fluid.speed is then the first guess); needs a "
                           "dimensional motion and foil.span."),
+    "free_swimming": Key(bool, False, BOOL, "-",
+                         "Make the body a rigid body free in surge, sway and yaw, marched with "
+                         "the fin and its wake from the clamped self-propelled speed until "
+                         "periodic (needs self_propelled, the body keys below, and 2-D strips: "
+                         'physics.finite_span = "strip").'),
+    "body_length": Key(float, None, POSITIVE, "m",
+                       "Length of the body (free_swimming): the cross-flow drag acts along it, "
+                       "and the slender-body added mass integrates over it."),
+    "body_diameter": Key(float, None, POSITIVE, "m",
+                         "Largest diameter of the body (free_swimming): slender-body added mass "
+                         "of a prolate spheroid, unless added_sway and added_yaw are given."),
+    "added_sway": Key(float, None, NON_NEGATIVE, "kg",
+                      "Sway added mass of the body (free_swimming; with added_yaw, instead of "
+                      "body_diameter's slender-body estimate)."),
+    "added_yaw": Key(float, None, NON_NEGATIVE, "kg m^2",
+                     "Yaw added inertia of the body about its centre of mass (free_swimming; "
+                     "with added_sway)."),
+    "added_surge": Key(float, 0.0, NON_NEGATIVE, "kg",
+                       "Surge added mass of the body (free_swimming; small for a slender body)."),
+    "yaw_inertia": Key(float, None, POSITIVE, "kg m^2",
+                       "Yaw moment of inertia of the body without the fin about its centre of "
+                       "mass (free_swimming)."),
+    "joint_offset": Key(float, None, POSITIVE, "m",
+                        "Distance of the fin's joint behind the body's centre of mass "
+                        "(free_swimming)."),
+    "lateral_drag_area": Key(float, 0.0, NON_NEGATIVE, "m^2",
+                             "C_D A of the body's cross-flow drag, spread evenly over "
+                             "body_length: it resists sway and yaw (free_swimming)."),
+    "heading_period": Key(float, 0.0, NON_NEGATIVE, "s",
+                          "Period of the critically damped heading controller that holds the "
+                          "body's mean heading (free_swimming); 0 switches it off."),
 }
 """key -> :class:`caudal.config.keys.Key` of ``[robot]``."""
 
@@ -63,6 +95,16 @@ class Robot:
     battery_capacity: float | None = None
     hotel_power: float = 0.0
     self_propelled: bool = False
+    free_swimming: bool = False
+    body_length: float | None = None
+    body_diameter: float | None = None
+    added_sway: float | None = None
+    added_yaw: float | None = None
+    added_surge: float = 0.0
+    yaw_inertia: float | None = None
+    joint_offset: float | None = None
+    lateral_drag_area: float = 0.0
+    heading_period: float = 0.0
 
     @property
     def has_drag(self) -> bool:
@@ -156,7 +198,36 @@ def robot_from_dict(section: Any, base: Path | None = None) -> Robot:
     if robot.self_propelled and not robot.has_drag:
         raise CaseError("robot.self_propelled", "needs the body's drag: robot.drag_area or "
                         "robot.drag_table")
+    _check_free_body(robot, section)
     return robot
+
+
+FREE_BODY_KEYS = ("body_length", "body_diameter", "added_sway", "added_yaw", "added_surge",
+                  "yaw_inertia", "joint_offset", "lateral_drag_area", "heading_period")
+"""``[robot]`` keys of the free body, refused unless ``free_swimming``."""
+
+
+def _check_free_body(robot: Robot, section: Mapping[str, Any]) -> None:
+    """The free body's keys: only with ``free_swimming``, and then those it needs."""
+    if not robot.free_swimming:
+        for name in FREE_BODY_KEYS:
+            if name in section:
+                raise CaseError(f"robot.{name}", "is a free body's: it needs "
+                                "robot.free_swimming = true")
+        return
+    if not robot.self_propelled:
+        raise CaseError("robot.free_swimming", "a free-swimming robot is self-propelled: set "
+                        "robot.self_propelled = true (its clamped speed is the first guess)")
+    for name in ("mass", "yaw_inertia", "joint_offset", "body_length"):
+        if getattr(robot, name) is None:
+            raise CaseError(f"robot.{name}", "is required with robot.free_swimming = true")
+    given = [k for k in ("added_sway", "added_yaw") if getattr(robot, k) is not None]
+    if len(given) == 1:
+        raise CaseError(f"robot.{given[0]}", "give both robot.added_sway and robot.added_yaw, "
+                        "or neither (robot.body_diameter then estimates them)")
+    if not given and robot.body_diameter is None:
+        raise CaseError("robot.body_diameter", "is required with robot.free_swimming = true "
+                        "unless robot.added_sway and robot.added_yaw are given")
 
 
 def check_drag_speed(robot: Robot, speed: float) -> None:
@@ -181,7 +252,43 @@ def robot_to_dict(robot: Robot) -> dict[str, Any]:
         if name == "drag_table":
             if robot.drag_speed is not None and robot.drag_force is not None:
                 out[name] = {"speed": list(robot.drag_speed), "drag": list(robot.drag_force)}
+        elif name in FREE_BODY_KEYS and not robot.free_swimming:
+            continue  # refused without a free body
         elif getattr(robot, name) is not None:
             out[name] = getattr(robot, name)
     return out
 
+
+
+def check_free_swimming(robot: Robot, foil: Any, physics: Any, joints: tuple[Any, ...]) -> None:
+    """Refuse what a free-swimming robot does not have built: the lifting line and the vortex
+    lattice (the free body is marched with the 2-D section, strips of the fin's span), free
+    joints, leading-edge shedding, the fin's profile drag and the NACA section (whose release
+    rule the free march does not take). ``foil``, ``physics``: the case's
+    :class:`caudal.config.model.Foil` and :class:`~caudal.config.model.Physics`.
+
+    Raises
+    ------
+    caudal.errors.CaseError
+        Naming the key that asks for what is not built.
+    """
+    if not robot.free_swimming:
+        return
+    if physics.finite_span != "strip":
+        raise CaseError("physics.finite_span", f"{physics.finite_span!r} is not built for a "
+                        'free-swimming robot yet; use "strip" (2-D sections times foil.span, '
+                        'foil.planform = "rectangular")')
+    if joints:
+        raise CaseError(f"joints.{joints[0].name}", "free joints are not built for a "
+                        "free-swimming robot yet (robot.free_swimming): drive both joints")
+    for name in ("leading_edge_shedding", "viscous_drag"):
+        if getattr(physics, name):
+            raise CaseError(f"physics.{name}", "is not built for a free-swimming robot yet "
+                            "(robot.free_swimming): remove it")
+    fin = foil.mass * foil.span
+    if robot.mass is not None and not robot.mass > fin:
+        raise CaseError("robot.mass", f"{robot.mass:g} kg must exceed the fin's mass foil.mass x "
+                        f"foil.span = {fin:.4g} kg (the body is the robot without its fin)")
+    if foil.profile != "joukowski":
+        raise CaseError("foil.profile", f"{foil.profile!r} is not built for a free-swimming "
+                        'robot yet (robot.free_swimming): use "joukowski"')

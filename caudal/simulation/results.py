@@ -63,6 +63,13 @@ class CaseResult:
     self_propulsion : dict
         With ``robot.self_propelled``: the search's table (:func:`caudal.simulation.robot.
         self_propel`); the case is then the one at the found speed. Empty otherwise.
+    free_swimming : dict
+        With ``robot.free_swimming``: the free body's table (:func:`caudal.simulation.
+        free_swim.swim_free`); the rest of the result is then the clamped body's at the free
+        mean speed. Empty otherwise.
+    body_motion : dict
+        With ``robot.free_swimming``: the body's motion, columns on the flow's time (the free
+        march's last cycles shifted by whole periods). Empty otherwise.
     """
 
     case: Case
@@ -78,6 +85,8 @@ class CaseResult:
     free_joints: dict[str, Any] = field(default_factory=dict)
     fin: FinRun | None = None
     self_propulsion: dict[str, Any] = field(default_factory=dict)
+    free_swimming: dict[str, Any] = field(default_factory=dict)
+    body_motion: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
     @property
     def whole_fin(self) -> bool:
@@ -146,6 +155,8 @@ class CaseResult:
             out["battery"] = table
         if self.self_propulsion:
             out["self_propulsion"] = dict(self.self_propulsion)
+        if self.free_swimming:
+            out["free_swimming"] = dict(self.free_swimming)
         return out
 
     def _span_summary(self, fin: FinRun) -> dict[str, Any]:
@@ -186,6 +197,7 @@ class CaseResult:
             "P_al_rigid": fa * f.heave_velocity, "P_ar_rigid": ma * f.pitch_velocity,
             **self._constant_spring_columns(),
             **self._motor_columns(),
+            **self.body_motion,
         }
         return self._columns(columns)
 

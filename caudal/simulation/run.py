@@ -29,6 +29,7 @@ from caudal.flow.solver import FlowResult, simulate_flow
 from caudal.simulation.build import drag_loads, drag_note, flow_inputs, last_cycle
 from caudal.simulation.checks import check_flow, recorder_for
 from caudal.simulation.free import simulate_free_joints
+from caudal.simulation.free_swim import swim_free
 from caudal.simulation.lattice import simulate_lattice_fin
 from caudal.simulation.metrics import (
     efficiency_note,
@@ -76,6 +77,9 @@ def simulate(case: Case, progress: Callable[[float], None] | None = None, *,
     check_limits(case, force=bool(force))
     check_free_joint_options(case.joints, case.foil.profile, case.physics.viscous_drag,
                              case.physics.leading_edge_shedding)
+    if case.robot is not None and case.robot.free_swimming:
+        return swim_free(case, lambda c: _simulate_at_speed(c, progress, designed=False),
+                         lambda c: _simulate_at_speed(c, progress))
     if case.robot is not None and case.robot.self_propelled:
         # the search needs only the thrust: the joints are designed once, at the found speed
         found, table = self_propel(case, lambda c: _simulate_at_speed(c, progress,
