@@ -157,7 +157,8 @@ def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, in
 def _joint_battery(case: Case, res: FreeSwimResult, win: NDArray[np.bool_], speed: float
                    ) -> tuple[float | None, float, FloatArray, FloatArray]:
     """Battery power [W] of the driven joints with recoil (None without both drive tables), the
-    joints' mean mechanical power [W] and the sway force [N] and yaw moment [N m] they apply."""
+    joints' mean mechanical power [W] over ``win`` (the last cycle, its start excluded) and the
+    sway force [N] and yaw moment [N m] they apply."""
     span = case.foil.span
     assert span is not None
     force, moment, power = joint_loads(res, span)
@@ -167,7 +168,9 @@ def _joint_battery(case: Case, res: FreeSwimResult, win: NDArray[np.bool_], spee
     robot = case.robot
     assert robot is not None
     total = robot.hotel_power
-    t = res.time[win]
+    dt = res.time[1] - res.time[0]
+    win = np.asarray(res.time >= res.time[-1] - (res.time[-1] - res.time[win][0]) - 1.5 * dt)
+    t = res.time[win]  # the cycle closed: its first and last rows a period apart
     for name, dof, x, load in (("sway", "lateral", res.relative[:, 0], sway),
                                ("yaw", "rotational", res.relative[:, 2], moment)):
         if np.ptp(x[win]) <= 1e-9 * (case.foil.chord if dof == "lateral" else 1.0):
