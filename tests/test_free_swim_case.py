@@ -147,3 +147,13 @@ def test_a_body_that_cannot_recoil_swims_like_the_clamped_robot(tmp_path: Path) 
     assert table["power"] == pytest.approx(table["clamped_power"], rel=0.03)
     assert table["yaw_recoil"] < 1e-3 and math.isfinite(table["surge_amplitude"])
     assert summary["units"]["free_swimming.mean_speed"] == "m/s"
+
+
+def test_the_clamped_twin_is_the_same_robot_without_its_free_body() -> None:
+    from caudal.simulation.free_swim import clamped_case
+
+    case = case_from_dict(_case())
+    twin = clamped_case(case)
+    assert twin.robot is not None and not twin.robot.free_swimming
+    assert twin.robot.self_propelled and twin.robot.drag_area == case.robot.drag_area  # type: ignore[union-attr]
+    assert twin.foil == case.foil and twin.motion == case.motion

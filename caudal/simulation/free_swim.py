@@ -266,11 +266,10 @@ def clamped_case(case: Case) -> Case:
     return case_from_dict(data)
 
 
-def free_swimming_cost(case: Case) -> tuple[float, float]:
+def free_swimming_cost(case: Case, simulate: Run) -> tuple[float, float]:
     """Wall times [s] of the free-swimming run of ``case`` and of the clamped self-propelled run
-    of the same robot (:func:`clamped_case`), for ``caudal bench``'s ``free_swimming_ratio``."""
-    from caudal.simulation.run import simulate
-
+    of the same robot (:func:`clamped_case`), for ``caudal bench``'s ``free_swimming_ratio``;
+    ``simulate`` is :func:`caudal.simulation.simulate` (passed in: it imports this module)."""
     t0 = time.perf_counter()
     simulate(case)
     t1 = time.perf_counter()
