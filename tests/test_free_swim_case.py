@@ -146,7 +146,8 @@ def test_a_body_that_cannot_recoil_swims_like_the_clamped_robot(tmp_path: Path) 
     assert table["mean_speed"] == pytest.approx(table["clamped_speed"], rel=0.01)
     assert table["power"] == pytest.approx(table["clamped_power"], rel=0.03)
     assert table["yaw_recoil"] < 1e-3 and math.isfinite(table["surge_amplitude"])
-    assert summary["units"]["free_swimming.mean_speed"] == "m/s"
+    assert summary["units"]["summary.json"]["free_swimming.mean_speed"] == "m/s"
+    assert summary["units"]["timeseries.csv"]["body_surge"] == "m/s"
 
 
 def test_the_clamped_twin_is_the_same_robot_without_its_free_body() -> None:
