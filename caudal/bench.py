@@ -15,6 +15,8 @@ Every figure is measured against a baseline timed in the same run on the same ma
   compilation, beside ``python_case_seconds``, the same case on the Python march it replaced;
   ``kernel_seconds``, the same case's wake sums alone, and ``case_kernel_ratio`` (target <= 3);
 - ``sweep_cases_per_second``: a map of default cases through the sweep store on 2 workers;
+- ``free_swimming_ratio``: the example free-swimming robot over the same robot clamped and
+  self-propelled (wall times; target <= 3);
 - ``vortex_lattice_cost_ratio``: the fin of ``finite_span_cost_ratio`` on the vortex lattice
   over the 2-D section (CPU time);
 - ``coupled_cost_ratio``: CPU time of the default case with both joints free (coupled
@@ -324,6 +326,23 @@ def bench_kernel_share(n_steps: int) -> float:
             _direct(zeta, gamma, a2, d2)
         best = min(best, time.perf_counter() - t0)
     return float(best)
+
+
+def bench_free_swimming() -> dict[str, Any]:
+    """``free_swimming_ratio``: the example free-swimming robot (examples/robot_free.toml) over
+    the same robot clamped and self-propelled (wall times, after a warm-up run of each)."""
+    from caudal.config.load import load_case
+    from caudal.simulation import simulate
+    from caudal.simulation.free_swim import free_swimming_cost
+
+    path = Path(__file__).resolve().parent.parent / "examples" / "robot_free.toml"
+    if not path.is_file():
+        return {"free_swimming_ratio": None, "note": "examples/robot_free.toml not found"}
+    case = load_case(path)
+    free_swimming_cost(case, simulate)  # compile / load every kernel
+    free, clamped = free_swimming_cost(case, simulate)
+    return {"free_swimming_ratio": free / clamped, "free_seconds": free,
+            "clamped_seconds": clamped}
 
 
 def bench_sweep(cases: int = 60, jobs: int = 2) -> dict[str, Any]:
@@ -645,6 +664,9 @@ def run_benchmarks(settings: BenchSettings | None = None,
     res["finite_span"] = bench_span(repeats=max(1, min(3, st.repeats)))
     res["finite_span_cost_ratio"] = res["finite_span"]["finite_span_cost_ratio"]
     res["vortex_lattice_cost_ratio"] = res["finite_span"]["vortex_lattice_cost_ratio"]
+    say("the free-swimming robot against the clamped one")
+    res["free_swimming"] = bench_free_swimming()
+    res["free_swimming_ratio"] = res["free_swimming"]["free_swimming_ratio"]
     say("a map through the sweep store, 2 workers")
     res["sweep"] = bench_sweep()
     res["sweep_cases_per_second"] = res["sweep"]["sweep_cases_per_second"]
@@ -729,6 +751,8 @@ def format_report(res: dict[str, Any]) -> str:
              "target <= 4)",
              f"vortex_lattice_cost_ratio {_g(res.get('vortex_lattice_cost_ratio'))}  (the same "
              "fin on the vortex lattice / the 2-D section)",
+             f"free_swimming_ratio {_g(res.get('free_swimming_ratio'))}  (examples/"
+             "robot_free.toml / the same robot clamped; target <= 3)",
              f"sweep_cases_per_second {_g(res.get('sweep_cases_per_second'))}  "
              f"({res.get('sweep', {}).get('cases')} cases, 2 workers; target >= 6)",
              f"cycle_time_ratio   {_g(res['cycle_time_ratio'])}  (20 / 10 cycles, management on; "

@@ -63,7 +63,8 @@ def bench_figures(bench: Mapping[str, Any]) -> dict[str, Any]:
             "run_seconds", "design_seconds", "design_seconds_mechanical", "coupled_cost_ratio",
             "options_cost_ratio", "finite_span_cost_ratio", "reproduce_seconds",
             "python_case_seconds", "kernel_seconds", "case_kernel_ratio",
-            "sweep_cases_per_second", "vortex_lattice_cost_ratio", "optimise_seconds")
+            "sweep_cases_per_second", "vortex_lattice_cost_ratio", "optimise_seconds",
+            "free_swimming_ratio")
     out: dict[str, Any] = {k: bench.get(k) for k in keys}
     out.update(nproc=m["nproc"], cpu=m["cpu"], python=m["python"], numpy=m["numpy"],
                numba=m["numba"], load_average=m.get("load_average_1min"),
@@ -176,6 +177,8 @@ def _bench_rows(b: Mapping[str, Any]) -> list[tuple[str, str, str]]:
          "<= 4"),
         ("the same fin on the vortex lattice (6 x 20 panels) against the 2-D section "
          "(`vortex_lattice_cost_ratio`)", _g(b.get("vortex_lattice_cost_ratio"), ".3g"), ""),
+        ("the example free-swimming robot against the same robot clamped "
+         "(`free_swimming_ratio`)", _g(b.get("free_swimming_ratio"), ".3g"), "<= 3"),
         ("`caudal reproduce`, the whole study on both cores (`reproduce_seconds`)",
          f"{_g(b['reproduce_seconds'], '.3g')} s", "<= 20 s"),
         ("`caudal design examples/design_robot.toml` (`optimise_seconds`)",
