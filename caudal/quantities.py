@@ -48,6 +48,7 @@ __all__ = [
     "units_of",
     "flatten",
     "PER_SPAN",
+    "per_span",
     "whole_fin_unit",
     "whole_fin_of",
     "units_for",
@@ -416,14 +417,28 @@ PER_SPAN = frozenset({
     "X", "Y", "M", "F_i", "M_i", "F_a", "M_a", "P_al_rigid", "P_ar_rigid", "P_al_constant",
     "P_ar_constant"})
 """The run's loads, powers and their summary figures: per unit span [N/m, N m/m, W/m] for a
-2-D section, the whole fin's [N, N m, W] when the case has a span (``foil.span``). The spring
-designs (``lateral.*``, ``rotational.*``, ``cycle.csv``) stay per unit span either way."""
+2-D section, the whole fin's [N, N m, W] when the case has a span (``foil.span``)."""
 PER_SPAN = PER_SPAN | {f"free_joints{_s}{_j}{_s}{_n}" for _s in (".", "_") for _j in ("sway", "yaw")
                        for _n in ("actuator_power", "actuator_work_per_cycle",
                                   "actuator_positive_work_per_cycle", "series_load_amplitude")}
 """... and the free joints' drive energies and series-spring loads (the whole fin's with a
-span, :mod:`caudal.simulation.free_fin`)."""
-_WHOLE = {"N/m": "N", "N m/m": "N m", "W/m": "W", "J/m": "J"}
+span, :mod:`caudal.simulation.free_fin`)..."""
+PER_SPAN = PER_SPAN | {
+    "foil_work", "positive_work", "negative_work", "net_work", "tuning_work",
+    "tuning_positive_work", "scheme.cost", "best.cost", "scheme.power", "scheme.tuning_power",
+    *(f"{_j}.{_n}" for _j in JOINTS for _n in (
+        "compliance_opt", "compliance_constant", "compliance_direct", "load",
+        "scheme.compliance", "scheme.rms_load", "scheme.stiffness", "stiffness_opt",
+        "stiffness_rms", "electrical.stiffness", "electrical.compliance"))}
+"""... and the spring designs of both joints (``lateral.*``, ``rotational.*``, ``cycle.csv``):
+their works, loads, compliances and stiffnesses, designed on the run's own loads
+(:mod:`caudal.simulation.run`). A name is per span when the registry entry it resolves to
+(:func:`quantity`) is one of these, so ``lateral.constant.positive_work`` and the flattened
+``lateral_constant_positive_work`` of a sweep are per span alike; the battery's energies
+(``electrical.*``, ``best.energy``, ``best.power``) are the whole span's in every run."""
+_WHOLE = {"N/m": "N", "N m/m": "N m", "W/m": "W", "J/m": "J", "m/(N/m)": "m/N",
+          "rad/(N m/m)": "rad/(N m)", "(N/m)/m": "N/m", "(N m/m)/rad": "N m/rad"}
+"""A per-span unit -> the whole fin's."""
 
 for _name, _unit, _text in (
         ("aspect_ratio", "1", "aspect ratio of the fin, span^2 / planform area"),
@@ -493,8 +508,18 @@ def units_for(names: Iterable[str], whole_fin: bool) -> dict[str, str]:
 
 def whole_fin_unit(name: str, unit_of_name: str) -> str:
     """The unit of ``name`` in a run with a span: that of the whole fin for :data:`PER_SPAN`
-    quantities (``N/m`` -> ``N``, ...), else ``unit_of_name`` unchanged."""
-    return _WHOLE.get(unit_of_name, unit_of_name) if name in PER_SPAN else unit_of_name
+    quantities (``N/m`` -> ``N``, ``(N m/m)/rad`` -> ``N m/rad``, ...), else ``unit_of_name``
+    unchanged."""
+    return _WHOLE.get(unit_of_name, unit_of_name) if per_span(name) else unit_of_name
+
+
+def per_span(name: str) -> bool:
+    """Whether ``name`` is per unit span in a 2-D run and the whole fin's with a span: the
+    registry entry it resolves to is in :data:`PER_SPAN` (False for an unknown name)."""
+    try:
+        return _lookup(name)[0].name in PER_SPAN
+    except KeyError:
+        return False
 
 
 # --------------------------------------------------------------------------------------------
@@ -575,8 +600,13 @@ def long_name(name: str, whole_fin: bool = False) -> str:
         assert text.startswith("lateral joint, constant drive: energy saved against the rigid")
     """
     entry, joint, scheme = _lookup(name)
-    if whole_fin and name in PER_SPAN:
-        return f"{entry.description.replace(' per unit span', '')}, whole fin"
+    if whole_fin and entry.name in PER_SPAN:
+        text = entry.description.replace(" per unit span", "")
+        if joint and scheme:
+            text = f"{joint} joint, {scheme} drive: {text}"
+        elif joint or scheme:
+            text = f"{joint or scheme} {'joint' if joint else 'drive'}: {text}"
+        return f"{text}, whole fin"
     if joint and scheme:
         return f"{joint} joint, {scheme} drive: {entry.description}"
     if joint or scheme:

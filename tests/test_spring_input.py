@@ -80,10 +80,12 @@ def record() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def test_run_columns_have_their_registered_units() -> None:
-    from caudal.drive.data import RUN_UNITS
+    from caudal.drive.data import RUN_UNITS, WHOLE_FIN_RUN_UNITS
     from caudal.quantities import unit
 
     assert RUN_UNITS == {name: unit(name) for name in ("h", "F_a", "theta", "M_a")}
+    assert WHOLE_FIN_RUN_UNITS == {name: unit(name, whole_fin=True)
+                                   for name in ("h", "F_a", "theta", "M_a")}
 
 
 def test_units_in_headers_are_read_and_checked(tmp_path: Path, capsys) -> None:

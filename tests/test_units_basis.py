@@ -22,15 +22,19 @@ from caudal.quantities import whole_fin_of
 
 FAST = {"cycles": 3, "average_cycles": 1, "steps_per_cycle": 32}
 
-WHOLE = {"N": "force", "N m": "moment", "W": "power", "J": "energy"}
+WHOLE = {"N": "force", "N m": "moment", "W": "power", "J": "energy", "m/N": "compliance",
+         "rad/(N m)": "compliance", "N m/rad": "stiffness"}
 PER_METRE = {"N/m": "force", "N m/m": "moment", "W/m": "power", "J/m": "energy",
-             "(N/m)/m": "stiffness", "(N m/m)/rad": "stiffness"}
+             "(N/m)/m": "stiffness", "(N m/m)/rad": "stiffness", "m/(N/m)": "compliance",
+             "rad/(N m/m)": "compliance"}
+WHOLE_STIFFNESS = "N/m"
+"""A whole fin's lateral stiffness, which reads as a force per metre: told apart by its name."""
 
 STATED_PER_METRE = ("thrust_per_span", "power_per_span", "span_X", "span_Y", "span_M",
-                    "energy_per_metre", "lateral", "rotational", "foil_work", "best.cost")
+                    "energy_per_metre")
 """Names whose values are per metre in every run: the fin's figures per metre of span, the
-strips' loads, energy per metre travelled, and the spring designs (lateral.*, rotational.*,
-cycle.csv), which the run's note states are per metre of span."""
+strips' loads and energy per metre travelled. The spring designs (lateral.*, rotational.*,
+cycle.csv) are the whole fin's in a fin's run, as its note states."""
 
 
 OF_THE_DRIVE = ("electrical", "best.energy", "best.power", "P_bl", "P_br", "battery",
@@ -45,6 +49,14 @@ def _of_the_drive(name: str) -> bool:
 
 def _stated_per_metre(name: str) -> bool:
     return any(part in name for part in STATED_PER_METRE)
+
+
+def _basis(name: str, unit: str) -> str | None:
+    """"whole", "per metre" or None (neither: a unit that is not a load, power, energy,
+    compliance or stiffness)."""
+    if unit == WHOLE_STIFFNESS and "stiffness" in name:
+        return "whole"
+    return "whole" if unit in WHOLE else "per metre" if unit in PER_METRE else None
 
 
 @pytest.fixture(scope="module")
@@ -115,17 +127,27 @@ def test_every_unit_shown_follows_the_result(runs: dict, kind: str) -> None:
     assert whole_fin_of(summary) is whole
     shown = _shown_units(result, folder)
     kinds = {"whole": 0, "per metre": 0}
+    design = {"whole": 0, "per metre": 0}
     for place, unit in shown.items():
         name = place.partition(": ")[2]
-        if unit in WHOLE:
-            kinds["whole"] += 1
+        basis = _basis(name, unit)
+        if basis is None:
+            continue
+        kinds[basis] += 1
+        if name.startswith(("lateral", "rotational")):
+            design[basis] += 1
+        if basis == "whole":
             assert whole or _of_the_drive(name), \
                 f"2-D run shows {place} in {unit!r}, a whole fin's unit"
-        elif unit in PER_METRE:
-            kinds["per metre"] += 1
-            if whole and not _stated_per_metre(name):
-                pytest.fail(f"fin run shows {place} in {unit!r}, per metre of span")
+        elif whole and not _stated_per_metre(name):
+            pytest.fail(f"fin run shows {place} in {unit!r}, per metre of span")
     assert kinds["whole" if whole else "per metre"] > 20, kinds  # the walk found them
+    # the spring designs (summary.json, cycle.csv) among them, stiffnesses and compliances too
+    assert design["whole" if whole else "per metre"] > 50, design
+    stiffness = shown["summary.json: lateral.parallel.stiffness"]
+    assert stiffness == ("N/m" if whole else "(N/m)/m")
+    assert shown["summary.json: rotational.compliance_opt"] == (
+        "rad/(N m)" if whole else "rad/(N m/m)")
     printed = [u for u in _printed_units(summary) if u in WHOLE or u in PER_METRE]
     assert printed, run_lines(summary)
     per_metre_printed = [u for u in printed if u in PER_METRE]
@@ -141,8 +163,9 @@ def test_the_whole_fins_values_are_the_per_metre_ones_times_the_span(runs: dict)
     s = result.summary()
     span = s["span"]["span"]
     assert math.isclose(float(result.thrust), s["thrust_per_span"] * span, rel_tol=1e-12)
-    # the battery's sway power is the whole fin's (J per cycle / period), which the spring
-    # design per metre of span times the span gives: the two routes agree
+    # the battery's sway power is the whole fin's (J per cycle / period), the whole fin's
+    # spring and drive design's (tests/test_fin_springs.py: the same as the per-metre design
+    # of the load per metre)
     design = result.lateral
     assert design is not None and design.electrical is not None
     best = design.electrical[design.best.scheme].energy

@@ -31,8 +31,10 @@ def _check_args(args: argparse.Namespace) -> None:
         raise InputError("compliance and stiffness bounds must be numbers, not nan")
 
 
-def _record(args: argparse.Namespace) -> tuple[Any, Any, Any, float | None, float | None]:
-    """(t, x, f, period, speed) from a CSV file or a run folder's last cycle."""
+def _record(args: argparse.Namespace) -> tuple[Any, Any, Any, float | None, float | None,
+                                                float | None]:
+    """(t, x, f, period, speed, span) from a CSV file or a run folder's last cycle; ``span``
+    is a fin's [m], whose run's loads are the whole fin's, and None for a load per metre."""
     from caudal.drive import read_joint_csv
     from caudal.drive.data import close_record
 
@@ -41,11 +43,22 @@ def _record(args: argparse.Namespace) -> tuple[Any, Any, Any, float | None, floa
 
         rec = joint_record(args.loads, args.dof)
         speed = args.speed if args.speed is not None else rec.speed
-        return rec.time, rec.displacement, rec.load, rec.period, speed
+        span = (rec.span or float("nan")) if rec.whole_fin else None
+        return rec.time, rec.displacement, rec.load, rec.period, speed, span
     time, displacement, load = read_joint_csv(args.loads, args.dof)
     if args.period is not None:
         time, displacement, load = close_record(time, displacement, load, args.period)
-    return time, displacement, load, args.period, args.speed
+    return time, displacement, load, args.period, args.speed, None
+
+
+def _check_span(motor: Any, span: float | None, folder: Path) -> None:
+    """A motor file's span against a fin's run: the run's loads are already the whole fin's,
+    so a motor of another span would be priced for a fin that was not run."""
+    if motor is None or span is None or motor.span == span:
+        return
+    raise InputError(f"the motor file's span is {motor.span!r} m but {folder} is a fin of span "
+                     f"{span!r} m, whose loads are the whole fin's: give span = {span!r} in the "
+                     "motor file (or run the fin at the motor's span)")
 
 
 def _spring(args: argparse.Namespace) -> int:
@@ -58,7 +71,8 @@ def _spring(args: argparse.Namespace) -> int:
         from caudal.config.motors import load_motor_file
 
         motor = load_motor_file(args.motor)
-    time, displacement, load, period, speed = _record(args)
+    time, displacement, load, period, speed, span = _record(args)
+    _check_span(motor, span, args.loads)
     try:
         design = design_joint(time, displacement, load, dof=args.dof,
                               tuning_cost=args.tuning_cost, period=period,
@@ -66,26 +80,29 @@ def _spring(args: argparse.Namespace) -> int:
                               compliance_max=args.compliance_max,
                               stiffness_min=args.stiffness_min,
                               stiffness_max=args.stiffness_max, motor=motor, speed=speed,
-                              min_saving=args.min_saving)
+                              min_saving=args.min_saving, whole_fin=span is not None)
     except ValueError as exc:  # bad bounds
         raise InputError(str(exc)) from exc
     warning = None if period else closure_warning(time, (displacement, load), design.period)
     if warning:
         print(warning, file=sys.stderr)
     if args.json:
-        print(json.dumps(_with_units(design.to_dict(), design.dof), indent=2, allow_nan=False))
+        print(json.dumps(_with_units(design.to_dict(), design.dof, design.whole_fin), indent=2,
+                         allow_nan=False))
     else:
         print(format_design(design))
     return EXIT_OK
 
 
-def _with_units(table: dict[str, Any], dof: str) -> dict[str, Any]:
-    """The design's JSON with a ``units`` table (dotted name -> unit), as in summary.json."""
+def _with_units(table: dict[str, Any], dof: str, whole_fin: bool) -> dict[str, Any]:
+    """The design's JSON with a ``units`` table (dotted name -> unit), as in summary.json: a
+    fin's run folder's (``whole_fin``) in the whole fin's units, and ``whole_fin`` itself."""
     from caudal.quantities import flatten, unit
 
     names = [n for n, v in flatten({dof: table}).items()
              if v is None or isinstance(v, bool | int | float)]
-    return {**table, "units": {n.split(".", 1)[1]: unit(n) for n in names}}
+    return {**table, "whole_fin": whole_fin,
+            "units": {n.split(".", 1)[1]: unit(n, whole_fin) for n in names}}
 
 
 def add_spring(sub: Any) -> None:
@@ -108,7 +125,8 @@ def add_spring(sub: Any) -> None:
     p.add_argument("loads", type=Path, metavar="LOADS.csv|RUNDIR",
                    help="CSV with columns t [s], x [m or rad], f [N/m or N m/m] (header cells "
                    "may carry units: 't [s]'), a caudal timeseries.csv, or a run folder of "
-                   "caudal run (its last cycle, as the run's own design)")
+                   "caudal run (its last cycle, as the run's own design; a fin's run folder "
+                   "gives the whole fin's design, in N, N m, J, m/N, N m/rad)")
     p.add_argument("--dof", choices=("lateral", "rotational"), default="lateral",
                    help="which joint: lateral (sway: x in m, f in N/m) or rotational (yaw: x "
                    "in rad, f in N m/m) (default: lateral)")
@@ -118,7 +136,8 @@ def add_spring(sub: Any) -> None:
                    "(stored_energy, default) or not at all (free, the paper's accounting)")
     p.add_argument("--motor", type=Path, metavar="MOTOR.toml",
                    help="motor, gearbox and span of the joint (docs/energy.md): price every "
-                   "scheme in battery energy and pick the best drive by it")
+                   "scheme in battery energy and pick the best drive by it (with a fin's run "
+                   "folder, its span must be the fin's)")
     p.add_argument("--period", type=float, metavar="T",
                    help="known period [s]; the last whole cycles are analysed, and a record "
                    "one sample short of whole cycles is closed with its first row (default: "
@@ -131,11 +150,13 @@ def add_spring(sub: Any) -> None:
                    "is recommended as the best drive, e.g. 0.01 for 1 %% (default: the motor "
                    "file's min_saving, 0.01)")
     p.add_argument("--compliance-min", type=float, default=0.0, metavar="C",
-                   help="least series compliance [m/(N/m) or rad/(N m/m)] (default 0)")
+                   help="least series compliance [m/(N/m) or rad/(N m/m); m/N or rad/(N m) "
+                   "for a fin's run folder] (default 0)")
     p.add_argument("--compliance-max", type=float, default=None, metavar="C",
                    help="largest series compliance (default: no bound)")
     p.add_argument("--stiffness-min", type=float, default=0.0, metavar="K",
-                   help="least parallel stiffness [N/m per m or N m/rad per m] (default 0; "
+                   help="least parallel stiffness [N/m per m or N m/rad per m; N/m or N m/rad "
+                   "for a fin's run folder] (default 0; "
                    "negative admits a negative-stiffness mechanism, e.g. --stiffness-min=-inf)")
     p.add_argument("--stiffness-max", type=float, default=None, metavar="K",
                    help="largest parallel stiffness (default: no bound)")

@@ -68,6 +68,7 @@ def drive_lines(result: Any) -> list[str]:
     """One line per joint: the recommended drive, its spring, gear ratio and battery power."""
     lines = []
     free = {spec.name for spec in result.case.joints}
+    whole = bool(result.whole_fin)
     for joint, name in (("sway", "lateral"), ("yaw", "rotational")):
         design = getattr(result, name)
         if joint in free:
@@ -84,12 +85,13 @@ def drive_lines(result: Any) -> list[str]:
             springs = []
             if priced.stiffness:
                 springs.append(f"parallel stiffness {priced.stiffness:.4g} "
-                               f"{unit(f'{name}.electrical.stiffness')}")
+                               f"{unit(f'{name}.electrical.stiffness', whole)}")
             if priced.compliance:
                 springs.append(f"series compliance {priced.compliance:.4g} "
-                               f"{unit(f'{name}.electrical.compliance')}")
+                               f"{unit(f'{name}.electrical.compliance', whole)}")
             if springs:
-                text += " (" + ", ".join(springs) + ", per metre of span)"
+                text += (" (" + ", ".join(springs)
+                         + (", the whole fin's" if whole else ", per metre of span") + ")")
             text += (f", gear ratio {_g(best.gear_ratio)} {_unit_text(f'{name}.best.gear_ratio')}"
                      f", battery power {best.energy / design.period:.4g} {unit('best.power')}")
         lines.append(text + ".")

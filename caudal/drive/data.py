@@ -237,13 +237,18 @@ def _data_lines(fh: Iterable[str]) -> Iterator[tuple[int, str]]:
 
 
 JOINT_UNITS = {"lateral": ("m", "N/m"), "rotational": ("rad", "N m/m")}
-"""Units of x and f of each joint."""
+"""Units of x and f of each joint, f per metre of span."""
+WHOLE_FIN_JOINT_UNITS = {"lateral": ("m", "N"), "rotational": ("rad", "N m")}
+"""Units of x and f of each joint of a fin, f the whole fin's (``whole_fin``)."""
 RUN_COLUMNS = {"lateral": ("h", "F_a"), "rotational": ("theta", "M_a")}
 """The columns of a caudal ``timeseries.csv`` that hold each joint's x and f."""
 RUN_UNITS = {name: unit for dof, names in RUN_COLUMNS.items()
              for name, unit in zip(names, JOINT_UNITS[dof], strict=True)}
 """Unit of each of those columns: the unit :mod:`caudal.quantities` registers for it (the
 tests assert that they agree; the physics layer does not read the registry)."""
+WHOLE_FIN_RUN_UNITS = {name: unit for dof, names in RUN_COLUMNS.items()
+                       for name, unit in zip(names, WHOLE_FIN_JOINT_UNITS[dof], strict=True)}
+"""... and in the ``timeseries.csv`` of a fin's run, whose loads are the whole fin's."""
 OTHER = {"lateral": "rotational", "rotational": "lateral"}
 
 
@@ -276,23 +281,28 @@ def _find_columns(path: Path, names: list[str], dof: str) -> tuple[str, str, str
 
 
 def _check_units(path: Path, columns: tuple[str, str, str], units: dict[str, str],
-                 dof: str) -> None:
+                 dof: str, whole_fin: bool = False) -> None:
     """Units of the header cells: t in s; x and f those of ``dof`` (a caudal column's its
-    registered unit, :data:`RUN_UNITS`). A record of the other joint names the ``--dof`` to
-    give."""
+    registered unit, :data:`RUN_UNITS`), f the whole fin's with ``whole_fin``
+    (:data:`WHOLE_FIN_RUN_UNITS`). A record of the other joint names the ``--dof`` to give."""
     t, x, f = columns
     if units[t] not in ("", "s"):
         raise InputError(f"{path}: column 't' is in {units[t]!r}; give the time in s")
+    run_units = WHOLE_FIN_RUN_UNITS if whole_fin else RUN_UNITS
     for name in (x, f) if x != "x" else ():
-        if units[name] and units[name] != RUN_UNITS[name]:
+        if units[name] and units[name] != run_units[name]:
+            hint = ("; a fin's timeseries.csv holds the whole fin's loads: give its run folder "
+                    "(caudal spring RUNDIR), which knows the fin"
+                    if not whole_fin and units[name] == WHOLE_FIN_RUN_UNITS[name] else "")
             raise InputError(f"{path}: column {name!r} is in {units[name]!r}, not caudal's "
-                             f"{RUN_UNITS[name]!r}")
+                             f"{run_units[name]!r}{hint}")
     if x != "x":
         return
     given = (units[x], units[f])
+    joint_units = WHOLE_FIN_JOINT_UNITS if whole_fin else JOINT_UNITS
 
     def fits(joint: str) -> bool:
-        return all(g in ("", e) for g, e in zip(given, JOINT_UNITS[joint], strict=True))
+        return all(g in ("", e) for g, e in zip(given, joint_units[joint], strict=True))
 
     if fits(dof):
         return
@@ -306,18 +316,19 @@ def _check_units(path: Path, columns: tuple[str, str, str], units: dict[str, str
                      "--dof rotational)")
 
 
-def _header_index(path: Path, header: list[str], dof: str = "lateral") -> list[int]:
+def _header_index(path: Path, header: list[str], dof: str = "lateral",
+                  whole_fin: bool = False) -> list[int]:
     """Positions of the t, x, f columns in the header (each exactly once), units checked."""
     cells = [_cell(h) for h in header]
     names = [n for n, _ in cells]
     columns = _find_columns(path, names, dof)
     units = {n: u for n, u in cells}
-    _check_units(path, columns, units, dof)
+    _check_units(path, columns, units, dof, whole_fin)
     return [names.index(name) for name in columns]
 
 
-def _stream_columns(path: Path, fh: Iterable[str],
-                    dof: str = "lateral") -> tuple[list[FloatArray], IntArray]:
+def _stream_columns(path: Path, fh: Iterable[str], dof: str = "lateral",
+                    whole_fin: bool = False) -> tuple[list[FloatArray], IntArray]:
     """Read t, x, f row by row (only these three columns are kept) and each row's line number."""
     current = [0]
 
@@ -330,7 +341,7 @@ def _stream_columns(path: Path, fh: Iterable[str],
     header = next(reader, None)
     if header is None:
         raise InputError(f"{path}: the file is empty")
-    t, x, f = _header_index(path, [h.strip() for h in header], dof)
+    t, x, f = _header_index(path, [h.strip() for h in header], dof, whole_fin)
     values = [array("d") for _ in COLUMNS]
     numbers = array("q")
     for row in reader:
@@ -375,19 +386,20 @@ def _check_rows(path: Path, columns: list[FloatArray], numbers: IntArray) -> Non
                          f"(t = {columns[0][k]:.6g} after {columns[0][k - 1]:.6g})")
 
 
-def read_joint_columns(path: str | Path,
-                       dof: str = "lateral") -> tuple[FloatArray, FloatArray, FloatArray]:
+def read_joint_columns(path: str | Path, dof: str = "lateral", whole_fin: bool = False
+                       ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Read one joint's t, x, f from a CSV file, without the whole-cycle checks.
 
     See :func:`read_joint_csv`, which adds them; a run folder's record, whose free joints
     settle only after a start, is windowed first (:func:`caudal.output.runfolder.joint_record`).
+    ``whole_fin``: the load is a fin's whole load, in N or N m (:data:`WHOLE_FIN_RUN_UNITS`).
     """
     path = Path(path)
     if dof not in JOINT_UNITS:
         raise ValueError(f"dof must be 'lateral' or 'rotational', got {dof!r}")
     try:
         with path.open(encoding="utf-8-sig", newline="") as fh:  # utf-8-sig: Excel's BOM
-            columns, numbers = _stream_columns(path, fh, dof)
+            columns, numbers = _stream_columns(path, fh, dof, whole_fin)
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
     _check_rows(path, columns, numbers)

@@ -30,7 +30,7 @@ from caudal.drive.energy import (
     scheme_energy,
 )
 from caudal.drive.harmonics import Harmonics, cycle_window, fourier_harmonics
-from caudal.drive.motor import GEAR_RATIO_LIMITS, Motor, exceeded_text
+from caudal.drive.motor import GEAR_RATIO_LIMITS, Motor, carrying, exceeded_text
 from caudal.drive.motor import battery_power as motor_battery_power
 from caudal.drive.optimal import OptimalSchedule, optimal_schedule
 from caudal.drive.schemes import (
@@ -51,16 +51,26 @@ from caudal.errors import InputError
 
 FloatArray = NDArray[np.float64]
 UNITS = {
-    "lateral": {"x": "m", "f": "N/m", "c": "m/(N/m)", "k": "N/m per m", "n": "rad/m"},
+    "lateral": {"x": "m", "f": "N/m", "c": "m/(N/m)", "k": "N/m per m", "n": "rad/m",
+                "w": "J/m"},
     "rotational": {"x": "rad", "f": "N m/m", "c": "rad/(N m/m)", "k": "N m/rad per m",
-                   "n": "-"},
+                   "n": "-", "w": "J/m"},
 }
+"""Units of a design per metre of span (caudal's 2-D loads): displacement, load, compliance,
+stiffness, gear ratio and work per cycle."""
+WHOLE_FIN_UNITS = {
+    "lateral": {"x": "m", "f": "N", "c": "m/N", "k": "N/m", "n": "rad/m", "w": "J"},
+    "rotational": {"x": "rad", "f": "N m", "c": "rad/(N m)", "k": "N m/rad", "n": "-",
+                   "w": "J"},
+}
+"""Units of a design on a whole fin's load (``design_joint(..., whole_fin=True)``)."""
 __all__ = ["SCHEMES", "SERIES_SCHEMES", "JointDesign", "design_joint", "format_design"]
 
 
 @dataclass(frozen=True, eq=False)
 class JointDesign:
-    """Compliance design of one joint; all works per cycle per unit span [J/m].
+    """Compliance design of one joint; all works per cycle per unit span [J/m], or the whole
+    fin's [J] when its load is the whole fin's (:attr:`whole_fin`).
 
     Made by :func:`design_joint`; ``design.scheme(name)`` gives the mechanical energies of one
     scheme, ``design.electrical[name]`` its battery energy (with a motor), ``design.best`` the
@@ -118,6 +128,11 @@ class JointDesign:
         Battery energy of every scheme (None without a motor).
     best : BestDrive
         The cheapest scheme, by battery energy with a motor, else by charged mechanical cost.
+    whole_fin : bool
+        The load is the whole fin's [N or N m] (a fin's run): every work is then the whole
+        fin's [J], every compliance in m/N or rad/(N m), every stiffness in N/m or N m/rad,
+        and the motor carries the load as it is (:attr:`drive_motor`). False: caudal's 2-D
+        load per metre of span, which the motor's span multiplies.
     """
 
     dof: str
@@ -150,6 +165,20 @@ class JointDesign:
     motor: Motor | None
     electrical: dict[str, ElectricalDesign] | None
     best: BestDrive
+    whole_fin: bool = False
+
+    @property
+    def units(self) -> dict[str, str]:
+        """Units of this design's displacement ``x``, load ``f``, compliance ``c``, stiffness
+        ``k``, gear ratio ``n`` and work per cycle ``w``."""
+        return (WHOLE_FIN_UNITS if self.whole_fin else UNITS)[self.dof]
+
+    @property
+    def drive_motor(self) -> Motor | None:
+        """The motor as it carries this design's load (None without one): itself for a load
+        per metre of span, which its span multiplies; for a whole fin's load
+        (:attr:`whole_fin`), one that carries the load as it is (:func:`carrying`)."""
+        return None if self.motor is None else carrying(self.motor, self.whole_fin)
 
     def scheme(self, name: str) -> SchemeEnergy:
         """The scheme called ``name`` (one of :data:`SCHEMES`)."""
@@ -175,7 +204,8 @@ class JointDesign:
         ValueError
             Without a motor.
         """
-        if self.motor is None or self.electrical is None:
+        motor = self.drive_motor
+        if motor is None or self.electrical is None:
             raise ValueError("the joint has no motor: no battery power")
         priced = self.electrical[name]
         grid = CycleGrid(self.time, self.displacement, self.load)
@@ -186,7 +216,7 @@ class JointDesign:
             e = self.scheme(name)
             jm = grid.motion(e.deflection, e.stiffness)
             v, a, g = jm.velocity, jm.acceleration, jm.load
-        power = motor_battery_power(v, a, g, self.motor, priced.energy.gear_ratio)
+        power = motor_battery_power(v, a, g, motor, priced.energy.gear_ratio)
         return self.time[:-1], np.asarray(power, dtype=float)
 
     def to_dict(self) -> dict[str, Any]:
@@ -337,6 +367,7 @@ def design_joint(
     motor: Motor | None = None,
     speed: float | None = None,
     min_saving: float | None = None,
+    whole_fin: bool = False,
 ) -> JointDesign:
     """Design the spring of one joint: rigid, constant, variable and optimal compliance.
 
@@ -349,12 +380,12 @@ def design_joint(
         Joint displacement: h [m] (lateral) or theta [rad] (rotational).
     load : array_like, shape (m,)
         Load the drive applies to the foil at the joint: F_a = F_i - Y [N/m] or
-        M_a = M_i - M [N m/m] (Eqs. 20-21).
+        M_a = M_i - M [N m/m] (Eqs. 20-21); the whole fin's [N or N m] with ``whole_fin``.
     dof : {"lateral", "rotational"}, optional
         Which joint (sets the units only).
     compliance_min, compliance_max : float, optional
-        Compliance bounds [m/(N/m) or rad/(N m/m)]; None means no upper bound (the paper's
-        infinity).
+        Compliance bounds [m/(N/m) or rad/(N m/m); m/N or rad/(N m) with ``whole_fin``]; None
+        means no upper bound (the paper's infinity).
     tuning_cost : {"free", "stored_energy"}, optional
         "free": only actuator work is charged (the paper's accounting); "stored_energy": the
         positive work of the compliance-tuning mechanism is charged too (default).
@@ -368,17 +399,25 @@ def design_joint(
         eps of the paper's law near load zeros, as a fraction of the load's first-harmonic
         amplitude (see :mod:`caudal.drive.variable`).
     stiffness_min, stiffness_max : float, optional
-        Parallel stiffness bounds [N/m per m or N m/rad per m]; None means no upper bound. A
-        negative ``stiffness_min`` admits negative-stiffness mechanisms.
+        Parallel stiffness bounds [N/m per m or N m/rad per m; N/m or N m/rad with
+        ``whole_fin``]; None means no upper bound. A negative ``stiffness_min`` admits
+        negative-stiffness mechanisms.
     motor : Motor, optional
         Motor, gearbox and span of the joint: every scheme is then priced in battery energy
-        and the best drive is chosen by it (:mod:`caudal.drive.search`).
+        and the best drive is chosen by it (:mod:`caudal.drive.search`). Its span multiplies
+        a load per metre of span; a whole fin's load it carries as it is.
     speed : float, optional
         Forward speed [m/s], for the battery energy per metre travelled.
     min_saving : float, optional
         Least saving [-] for which the recommended drive (``best``) is a more complex
         mechanism than a simpler one (:func:`caudal.drive.schemes.recommend`); default the
         motor's ``min_saving``, or 0.01 without a motor.
+    whole_fin : bool, optional
+        The load is the whole fin's [N or N m] (a fin's run), not per metre of span: the
+        design is then the whole fin's (works in J, compliances in m/N or rad/(N m),
+        stiffnesses in N/m or N m/rad; :attr:`JointDesign.whole_fin`). The physics is the same
+        linear accounting: the whole fin's design of a load is the per-metre design of the load
+        per metre, its works and stiffnesses times the span, its compliances over it.
 
     Returns
     -------
@@ -444,7 +483,8 @@ def design_joint(
     if motor is not None:
         travel = speed * cyc.period if speed else None
         grid = CycleGrid(cyc.grid, cyc.displacement, cyc.load, travel)
-        electrical = electrical_schemes(grid, motor, energies, stiffness_bounds=k_bounds,
+        electrical = electrical_schemes(grid, carrying(motor, whole_fin), energies,
+                                        stiffness_bounds=k_bounds,
                                         compliance_bounds=bounds,
                                         charge_tuning=tuning_cost == "stored_energy")
     return JointDesign(
@@ -479,7 +519,9 @@ def design_joint(
         springs=springs,
         motor=motor,
         electrical=electrical,
-        best=best_drive(energies, electrical, min_saving, cyc.period, UNITS[dof]["n"]),
+        best=best_drive(energies, electrical, min_saving, cyc.period, *(
+            (WHOLE_FIN_UNITS if whole_fin else UNITS)[dof][u] for u in ("n", "w"))),
+        whole_fin=bool(whole_fin),
     )
 
 
@@ -515,7 +557,7 @@ def _scheme_row(name: str, spring: str, s: SchemeEnergy) -> str:
 
 
 def _header(design: JointDesign) -> list[str]:
-    u = UNITS[design.dof]
+    u = design.units
     status = "feasible" if design.feasible else "INFEASIBLE (outside the compliance bounds)"
     k_status = "feasible" if design.springs.feasible else "INFEASIBLE (outside the bounds)"
     law = design.law
@@ -541,16 +583,18 @@ def _header(design: JointDesign) -> list[str]:
 def _motor_line(design: JointDesign) -> str:
     m = design.motor
     assert m is not None
-    ratio = "optimal" if m.gear_ratio is None else f"{m.gear_ratio:.4g} {UNITS[design.dof]['n']}"
+    ratio = "optimal" if m.gear_ratio is None else f"{m.gear_ratio:.4g} {design.units['n']}"
+    carried = ("the whole fin's load" if design.whole_fin else
+               f"{m.span:.4g} m of span times the per-metre load")
     return (f"  motor: K_t {m.torque_constant:.4g} N m/A, R {m.resistance:.4g} ohm, span "
-            f"{m.span:.4g} m (the joint carries {m.span:.4g} m of span times the per-metre "
-            f"load), gear ratio {ratio}, gear efficiency {m.gear_efficiency:.3g}")
+            f"{m.span:.4g} m (the joint carries {carried}), gear ratio {ratio}, gear "
+            f"efficiency {m.gear_efficiency:.3g}")
 
 
 def _electrical_lines(design: JointDesign) -> list[str]:
     if design.electrical is None or design.motor is None:
         return []
-    u = UNITS[design.dof]
+    u = design.units
     per_metre = any(np.isfinite(d.energy.energy_per_metre) for d in design.electrical.values())
     lines = ["", _motor_line(design),
              f"  {'battery, per cycle':<25} {'energy J':>10} {'power W':>9} {'mech. J':>10} "
@@ -611,7 +655,7 @@ def format_design(design: JointDesign) -> str:
         text = format_design(design_joint(t, x, 60.0 * x + np.sin(2 * np.pi * t)))
         assert text.startswith("lateral joint: period 1 s")
     """
-    u = UNITS[design.dof]
+    u = design.units
     lines = _header(design) + [
         "",
         f"  {'scheme':<25} {'spring':>22} {'positive':>10} {'negative':>10} {'net':>10} "
@@ -620,8 +664,8 @@ def format_design(design: JointDesign) -> str:
     for name in SCHEMES:
         lines.append(_scheme_row(name, _spring_text(design, name), design.scheme(name)))
     lines += [
-        f"  work in J/m per cycle, load in {u['f']}, C in {u['c']}, k in {u['k']}; "
-        f"tuning cost: {design.tuning_cost}",
+        f"  work in {u['w']} per cycle, load in {u['f']}, C in {u['c']}, k in {u['k']}"
+        f"{' (the whole fin)' if design.whole_fin else ''}; tuning cost: {design.tuning_cost}",
         "  saving = 1 - cost / rigid cost, cost = positive actuator work (+ positive tuning "
         "work when charged):",
         "  what a drive that cannot regenerate saves; 'savable' (Fig. 4) is the most any "
@@ -633,7 +677,7 @@ def format_design(design: JointDesign) -> str:
     if design.tuning_cost == "free":
         lines.append(
             f"  note: tuning is not charged, and the optimal schedule lets the tuning mechanism "
-            f"supply {design.optimal.tuning_work:.4g} J/m;\n"
+            f"supply {design.optimal.tuning_work:.4g} {u['w']};\n"
             "  charge it (tuning_cost='stored_energy') for a physical yardstick"
         )
     return "\n".join(lines)

@@ -2,8 +2,9 @@
 
 The joint's actuator moves with position ``x_a`` [m or rad] and applies the load ``G`` [N/m or
 N m/m] (per metre of span, as caudal's 2-D loads; the fin's span s [m] turns them into a force
-[N] or torque [N m]). A gearbox of ratio n (motor angle per joint angle [-], or per metre of sway
-[rad/m]) and efficiency eta joins it to a DC motor (torque constant K_t [N m/A], winding
+[N] or torque [N m]; a fin's run, whose loads are already the whole fin's, is priced with
+s = 1 m: :func:`carrying`). A gearbox of ratio n (motor angle per joint angle [-], or per metre
+of sway [rad/m]) and efficiency eta joins it to a DC motor (torque constant K_t [N m/A], winding
 resistance R [ohm], rotor inertia J [kg m^2], Coulomb friction tau_c [N m], viscous friction
 b [N m s/rad]). At each instant
 
@@ -36,6 +37,7 @@ machines", J. Mech. Trans. Autom. Des. 106).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -137,6 +139,13 @@ class Motor:
         for name, ok in checks.items():
             if not ok:
                 raise ValueError(f"{name} out of range (got {getattr(self, name)!r})")
+
+
+def carrying(motor: Motor, whole_fin: bool) -> Motor:
+    """The motor as it prices a load: ``motor`` itself for caudal's load per metre of span,
+    which its span s multiplies; for a load that is already the whole fin's [N or N m] (a fin's
+    run, ``whole_fin``), the same motor with s = 1 m, so that the load is carried as it is."""
+    return dataclasses.replace(motor, span=1.0) if whole_fin else motor
 
 
 @dataclass(frozen=True)

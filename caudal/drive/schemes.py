@@ -282,7 +282,7 @@ class BestDrive:
     energy : float or None
         Battery energy per cycle [J] (None without a motor).
     cost : float
-        Charged mechanical cost of the scheme per cycle [J/m].
+        Charged mechanical cost of the scheme per cycle [J/m, or J for a whole fin's load].
     saved_fraction : float
         Against the rigid drive on the same basis [-].
     gear_ratio : float or None
@@ -301,6 +301,8 @@ class BestDrive:
         Mean battery power [W], energy / period (None without a motor).
     ratio_unit : str
         Unit of the gear ratio: "-" (yaw) or "rad/m" (sway), for printing.
+    cost_unit : str
+        Unit of ``cost``: "J/m" (per metre of span) or "J" (a whole fin's load), for printing.
 
     Examples
     --------
@@ -331,12 +333,13 @@ class BestDrive:
     gear_ratio_at_bound: bool = False
     power: float | None = None
     ratio_unit: str = "-"
+    cost_unit: str = "J/m"
 
     def to_dict(self) -> dict[str, object]:
-        """JSON-able dict of the attributes (``ratio_unit`` aside), and ``scheme_index``
+        """JSON-able dict of the attributes (the units aside), and ``scheme_index``
         (position in :data:`SCHEMES`, for tables that hold numbers only, such as a sweep's)."""
         out = dataclasses.asdict(self)
-        del out["ratio_unit"]
+        del out["ratio_unit"], out["cost_unit"]
         return {**out, "scheme_index": SCHEMES.index(self.scheme)}
 
     def __str__(self) -> str:
@@ -348,7 +351,8 @@ class BestDrive:
             if self.power is not None:
                 text += f", {self.power:.4g} W"
         else:
-            text = f"{self.scheme}: {self.cost:.4g} J/m per cycle (mechanical cost, no motor)"
+            text = (f"{self.scheme}: {self.cost:.4g} {self.cost_unit} per cycle (mechanical cost, "
+                    "no motor)")
         text += f", {saving_text(self.saved_fraction)} against the rigid drive"
         if self.passed_up is not None:
             text += (f"; passed up {self.passed_up}, which would save "
@@ -406,7 +410,7 @@ def recommend(costs: dict[str, float], min_saving: float = MIN_SAVING) -> tuple[
 def best_drive(energies: dict[str, SchemeEnergy],
                electrical: dict[str, ElectricalDesign] | None,
                min_saving: float = MIN_SAVING, period: float | None = None,
-               ratio_unit: str = "-") -> BestDrive:
+               ratio_unit: str = "-", cost_unit: str = "J/m") -> BestDrive:
     """The recommended drive (:func:`recommend`) by battery energy, or by mechanical cost.
 
     Parameters
@@ -419,6 +423,9 @@ def best_drive(energies: dict[str, SchemeEnergy],
         Cycle period [s], for the mean battery power.
     ratio_unit : str, optional
         Unit of the gear ratio, for printing.
+    cost_unit : str, optional
+        Unit of the mechanical cost per cycle, for printing: "J/m" per metre of span, "J" for
+        a whole fin's load.
     """
     if electrical is not None:
         costs = {n: electrical[n].energy.energy for n in SIMPLER_FIRST}
@@ -435,4 +442,5 @@ def best_drive(energies: dict[str, SchemeEnergy],
                          gear_ratio_at_bound=electrical[name].gear_ratio_at_bound,
                          power=e.energy / period if period else None)
     return dataclasses.replace(best, min_saving=float(min_saving), passed_up=passed,
-                               passed_up_saving=passed_saving, ratio_unit=ratio_unit)
+                               passed_up_saving=passed_saving, ratio_unit=ratio_unit,
+                               cost_unit=cost_unit)

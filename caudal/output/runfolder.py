@@ -120,11 +120,16 @@ class JointRecord:
     Attributes
     ----------
     time, displacement, load : ndarray
-        t [s], x [m or rad] and the actuator load f [N/m or N m/m] over the last cycle.
+        t [s], x [m or rad] and the actuator load f over the last cycle: per metre of span
+        [N/m or N m/m] for a 2-D run, the whole fin's [N or N m] for a fin's.
     period : float
         The run's period [s].
     speed : float
         The run's forward speed [m/s].
+    whole_fin : bool
+        The load is the whole fin's (the run had a span; :func:`caudal.quantities.whole_fin_of`).
+    span : float or None
+        The fin's span [m]; None for a 2-D run.
     """
 
     time: Any
@@ -132,6 +137,8 @@ class JointRecord:
     load: Any
     period: float
     speed: float
+    whole_fin: bool = False
+    span: float | None = None
 
 
 def joint_record(folder: str | Path, dof: str) -> JointRecord:
@@ -152,6 +159,7 @@ def joint_record(folder: str | Path, dof: str) -> JointRecord:
     """
     from caudal.drive.data import read_joint_columns
     from caudal.drive.harmonics import cycle_window
+    from caudal.quantities import whole_fin_of
 
     folder = Path(folder)
     if not all((folder / m).is_file() for m in RUN_MARKERS):
@@ -161,13 +169,16 @@ def joint_record(folder: str | Path, dof: str) -> JointRecord:
     period = summary.get("period")
     if not isinstance(period, int | float) or not period > 0:
         raise InputError(f"{folder}: the run has no period (an impulsive start): no spring design")
-    t, x, f = read_joint_columns(folder / "timeseries.csv", dof)
+    whole = whole_fin_of(summary)
+    t, x, f = read_joint_columns(folder / "timeseries.csv", dof, whole_fin=whole)
     try:
         win = cycle_window(t, float(period), 1)
     except ValueError as exc:
         raise InputError(f"{folder}: {exc}") from None
     speed = float(summary.get("case", {}).get("fluid", {}).get("speed", float("nan")))
-    return JointRecord(t[win.index], x[win.index], f[win.index], float(period), speed)
+    span = summary.get("span", {}).get("span") if whole else None  # the fin's [m]
+    return JointRecord(t[win.index], x[win.index], f[win.index], float(period), speed, whole,
+                       None if span is None else float(span))
 
 
 def _read_summary(folder: Path) -> dict[str, Any]:
@@ -342,7 +353,8 @@ def plot_run(folder: str | Path) -> dict[str, Figure]:
     figures = {"forces.png": plot_forces(flow, case=case, whole_fin=whole_fin_of(summary))}
     if (folder / "cycle.csv").is_file() and "period" in summary:
         cycle = read_csv_columns(folder / "cycle.csv")
-        joints = [JointPower.from_files(j, cycle, summary[j], float(summary["period"]))
+        joints = [JointPower.from_files(j, cycle, summary[j], float(summary["period"]),
+                                        whole_fin_of(summary))
                   for j in ("lateral", "rotational") if f"{j}_rigid_power" in cycle]
         figures["actuator_power.png"] = actuator_power_figure(joints, case_title(case))
     return figures

@@ -324,15 +324,17 @@ class JointPower:
     phase : ndarray, shape (n,)
         t / T from the start of the analysed cycle, at the interval midpoints [-].
     actuator : dict
-        Scheme -> actuator power [W/m] (Eq. 28).
+        Scheme -> actuator power [W/m] (Eq. 28), the whole fin's [W] with ``whole_fin``.
     tuning : dict
-        Scheme -> power of the compliance-tuning mechanism [W/m] (variable, optimal).
+        Scheme -> power of the compliance-tuning mechanism [W/m or W] (variable, optimal).
     saved : dict
         Scheme -> saved fraction against the rigid drive [-] (NaN if undefined).
     compliance_opt : float
-        C_op (Eq. 36) [m/(N/m) or rad/(N m/m)].
+        C_op (Eq. 36) [m/(N/m) or rad/(N m/m); m/N or rad/(N m) with ``whole_fin``].
     feasible : bool
         Whether C_op lies within the compliance bounds.
+    whole_fin : bool
+        The design is the whole fin's (a run with a span): the labels' units follow.
     """
 
     joint: str
@@ -342,6 +344,7 @@ class JointPower:
     saved: dict[str, float]
     compliance_opt: float
     feasible: bool
+    whole_fin: bool = False
 
     @classmethod
     def from_design(cls, joint: str, design: Any) -> JointPower:
@@ -352,12 +355,14 @@ class JointPower:
                    {n: np.asarray(schemes[n].tuning_power) for n in _TUNED
                     if np.size(schemes[n].tuning_power) == np.size(phase)},
                    {n: float(e.saved_fraction) for n, e in schemes.items()},
-                   float(design.compliance_opt), bool(design.feasible))
+                   float(design.compliance_opt), bool(design.feasible),
+                   bool(design.whole_fin))
 
     @classmethod
     def from_files(cls, joint: str, cycle: dict[str, Any], design: dict[str, Any],
-                   period: float) -> JointPower:
-        """From the columns of ``cycle.csv`` and the joint's table in ``summary.json``."""
+                   period: float, whole_fin: bool = False) -> JointPower:
+        """From the columns of ``cycle.csv`` and the joint's table in ``summary.json``
+        (``whole_fin``: the summary's, :func:`caudal.quantities.whole_fin_of`)."""
         phase = np.asarray(cycle["t"][0]) / period
         actuator = {n: cycle[f"{joint}_{n}_power"][0] for n in _SCHEME_STYLE}
         tuning = {n: cycle[f"{joint}_{n}_tuning_power"][0] for n in _TUNED
@@ -365,7 +370,7 @@ class JointPower:
         saved = {n: float("nan") if design[n]["saved_fraction"] is None
                  else float(design[n]["saved_fraction"]) for n in _SCHEME_STYLE}
         return cls(joint, phase, actuator, tuning, saved, float(design["compliance_opt"]),
-                   bool(design["feasible"]))
+                   bool(design["feasible"]), whole_fin)
 
 
 def saving_text(saved: float) -> str:
@@ -398,8 +403,8 @@ def _draw_joint_power(ax: Axes, curves: JointPower) -> None:
         ax.plot(curves.phase, power, label=label, **style)
     ax.axhline(0.0, color="0.6", linewidth=0.8)
     ax.set_xlabel("t / T [-]")
-    ax.set_ylabel(f"drive power [{unit(f'{curves.joint}_rigid_power')}]")
-    c_unit = unit(f"{curves.joint}.compliance_opt")
+    ax.set_ylabel(f"drive power [{unit(f'{curves.joint}_rigid_power', curves.whole_fin)}]")
+    c_unit = unit(f"{curves.joint}.compliance_opt", curves.whole_fin)
     ax.set_title(f"{_JOINT_NAME[curves.joint]}\nC_op = {curves.compliance_opt:.3g} {c_unit} "
                  f"({'feasible' if curves.feasible else 'infeasible: no positive spring'})",
                  fontsize=9)

@@ -59,7 +59,7 @@ class CaseResult:
     fin : FinRun or None
         With a span (``foil.span``): the fin's run (planform, model, strips); the flow's loads,
         the inertial loads and the metrics are then the whole fin's [N, N m, W]
-        (:data:`caudal.quantities.PER_SPAN`), the joint designs per metre of span.
+        (:data:`caudal.quantities.PER_SPAN`), and so are the joint designs.
     self_propulsion : dict
         With ``robot.self_propelled``: the search's table (:func:`caudal.simulation.robot.
         self_propel`); the case is then the one at the found speed. Empty otherwise.
@@ -208,10 +208,11 @@ class CaseResult:
                 (self.lateral, f.heave_velocity, f.heave_acceleration, self.actuator_force, "l"),
                 (self.rotational, f.pitch_velocity, f.pitch_acceleration, self.actuator_moment,
                  "r")):
-            if design is None or design.motor is None or design.electrical is None:
+            motor = design.drive_motor if design is not None else None
+            if design is None or motor is None or design.electrical is None:
                 continue
             ratio = design.electrical["rigid"].energy.gear_ratio
-            sig = motor_signals(v, a, load, design.motor, ratio)
+            sig = motor_signals(v, a, load, motor, ratio)
             out.update({f"I_a{side}_rigid": sig.current, f"V_a{side}_rigid": sig.voltage,
                         f"P_b{side}_rigid": sig.battery_power})
         return out
@@ -220,13 +221,12 @@ class CaseResult:
         """Actuator positions and power with the best constant spring of each moving joint."""
         f = self.flow
         out: dict[str, NDArray[np.float64]] = {}
-        per_metre = 1.0 / (self.fin.planform.span if self.fin is not None else 1.0)
         for design, x, load, name in ((self.lateral, f.heave, self.actuator_force, "h_a"),
                                       (self.rotational, f.pitch, self.actuator_moment,
                                        "theta_a")):
             if design is None:
                 continue
-            xa = x + design.compliance_constant * load * per_metre  # Eqs. (18)-(19)
+            xa = x + design.compliance_constant * load  # Eqs. (18)-(19)
             out[name] = xa
             power = load * np.gradient(xa, f.time, edge_order=2)  # Eq. (28)
             out[f"P_{'al' if name == 'h_a' else 'ar'}_constant"] = power

@@ -125,7 +125,7 @@ def _designed(result: CaseResult) -> CaseResult:
     case = result.case
     notes = list(result.notes[:-1])
     designs = _designs(case, result.flow, (result.inertial_force, result.inertial_moment),
-                       case.foil.span or 1.0, notes)
+                       result.whole_fin, notes)
     out = dataclasses.replace(result, lateral=designs[0], rotational=designs[1],
                               notes=(*notes, result.notes[-1]))
     note = battery(out)[1]
@@ -172,8 +172,8 @@ def _span_note(case: Case, fin: FinRun | None) -> str:
            "rings, thin fin" if fin.model == "vortex_lattice"
            else "2-D strips side by side, no tip losses")
     return (f"whole fin: span {pf.span:.4g} m, {pf.shape} planform, aspect ratio "
-            f"{pf.aspect_ratio:.3g} ({how}); loads, powers and energies are the whole fin's, "
-            "the spring designs per metre of span" + _low_aspect_text(case, fin))
+            f"{pf.aspect_ratio:.3g} ({how}); loads, powers, energies and the spring and drive "
+            "designs are the whole fin's" + _low_aspect_text(case, fin))
 
 
 LOW_ASPECT_RATIO = 3.0
@@ -197,9 +197,10 @@ def _low_aspect_text(case: Case, fin: FinRun) -> str:
 
 
 def _designs(case: Case, flow: FlowResult, inertial: tuple[FloatArray, FloatArray],
-             scale: float, notes: list[str]) -> list[JointDesign | None]:
-    """Spring and drive design of each joint from its load per metre of span (the whole
-    fin's over ``scale``, its span; a drive table's span multiplies it back)."""
+             whole_fin: bool, notes: list[str]) -> list[JointDesign | None]:
+    """Spring and drive design of each joint from the run's own load: per metre of span for a
+    2-D section (a drive table's span multiplies it), the whole fin's with a span
+    (``whole_fin``: the design is the whole fin's, and its motor carries the load as it is)."""
     m = case.motion
     assert isinstance(m, HarmonicMotion)
     win = cycle_window(flow.time, m.period, 1)
@@ -211,9 +212,9 @@ def _designs(case: Case, flow: FlowResult, inertial: tuple[FloatArray, FloatArra
              ("rotational", flow.pitch, actuator_load(mi, flow.moment), "yaw"))  # Eq. (21)
     for dof, x, load, joint in loads:
         if joint_moves(x[win.index], case.foil.chord if dof == "lateral" else 1.0):
-            designs.append(design_joint(t, x[win.index], load[win.index] / scale, dof=dof,
+            designs.append(design_joint(t, x[win.index], load[win.index], dof=dof,
                                         tuning_cost=TUNING_COST, motor=motors.get(joint),
-                                        speed=case.fluid.speed))
+                                        speed=case.fluid.speed, whole_fin=whole_fin))
         else:
             designs.append(None)
             notes.append(f"the {dof} joint does not move (amplitude {np.ptp(x) / 2:.3g} "
