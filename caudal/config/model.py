@@ -50,7 +50,7 @@ class Fluid:
 
 @dataclass(frozen=True)
 class Foil:
-    """Foil geometry and inertia (per unit span), and the fin's planform when it has a span.
+    """Foil geometry and inertia, and the fin's planform when it has a span.
 
     Attributes
     ----------
@@ -60,39 +60,73 @@ class Foil:
         Maximum thickness / chord [-].
     pivot : float
         b* = b/c [-], pivot distance behind the leading edge over the chord.
-    mass : float
-        m [kg/m].
-    inertia : float
-        I_zz about the pivot [kg m^2/m].
+    mass : float or None
+        m [kg/m]; None when the fin's mass is given whole (``fin_mass``).
+    inertia : float or None
+        I_zz about the pivot [kg m^2/m]; None when the fin's is given whole (``fin_inertia``).
     x_cg : float
-        x_G [m], centre of mass along the body axis from the pivot, positive forward.
+        x_G [m], centre of mass along the body axis from the pivot, positive forward (a fin's:
+        the whole fin's).
     profile : str
         ``"joukowski"`` or ``"naca"`` (NACA 00tt section, closed trailing edge).
     span : float or None
         Fin span b [m], tip to tip; None: a 2-D section (per unit span, no tips). With a span,
-        ``chord`` is the root chord and ``mass`` and ``inertia`` are per metre of span,
-        uniform along it.
+        ``chord`` is the root chord, and ``mass`` and ``inertia`` are per metre of span,
+        uniform along it, unless the fin's are given whole.
     planform : str
         ``"rectangular"``, ``"elliptic"`` or ``"tapered"`` (with a span).
     taper : float or None
         Tip chord / root chord of a tapered planform [-].
+    fin_mass : float or None
+        The whole fin's mass [kg] (with a span, instead of ``mass``).
+    fin_inertia : float or None
+        The whole fin's moment of inertia about the pivot axis [kg m^2] (with a span, instead
+        of ``inertia``).
     """
 
     chord: float
     thickness: float
     pivot: float
-    mass: float
-    inertia: float
+    mass: float | None
+    inertia: float | None
     x_cg: float
     profile: str = "joukowski"
     span: float | None = None
     planform: str = "rectangular"
     taper: float | None = None
+    fin_mass: float | None = None
+    fin_inertia: float | None = None
 
     @property
     def pivot_distance(self) -> float:
         """b = b* c [m], distance of the pivot behind the leading edge."""
         return self.pivot * self.chord
+
+    def per_metre_mass_inertia(self) -> tuple[float, float]:
+        """Mass [kg/m] and moment of inertia about the pivot [kg m^2/m] per metre of span, as a
+        2-D section takes them: ``mass`` and ``inertia``, or the fin's ``fin_mass`` and
+        ``fin_inertia`` over its span (their mean per metre)."""
+        if self.mass is not None and self.inertia is not None:
+            return self.mass, self.inertia
+        assert self.fin_mass is not None and self.fin_inertia is not None and self.span
+        return self.fin_mass / self.span, self.fin_inertia / self.span
+
+    def fin_mass_inertia(self) -> tuple[float, float]:
+        """The whole fin's mass [kg] and moment of inertia about the pivot axis [kg m^2]:
+        ``fin_mass`` and ``fin_inertia``, or ``mass`` and ``inertia`` (per metre, uniform along
+        the span) times the span.
+
+        Raises
+        ------
+        ValueError
+            Without a span (a 2-D section has no whole fin).
+        """
+        if self.span is None:
+            raise ValueError("a 2-D section (no foil.span) has no whole fin's mass or inertia")
+        if self.fin_mass is not None and self.fin_inertia is not None:
+            return self.fin_mass, self.fin_inertia
+        mass, inertia = self.per_metre_mass_inertia()
+        return mass * self.span, inertia * self.span
 
     def planform_of(self) -> Planform | None:
         """The fin's :class:`caudal.flow.planform.Planform`, None without a span."""

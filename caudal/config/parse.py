@@ -199,7 +199,8 @@ def case_from_dict(data: Mapping[str, Any], base: Path | None = None) -> Case:
         joints = joints_from_dict(joints_data, kind)
 
     fluid = Fluid(**vals["fluid"])
-    foil = Foil(**vals["foil"])
+    per_metre: dict[str, Any] = {"mass": None, "inertia": None}  # None: the fin's given whole
+    foil = Foil(**(per_metre | vals["foil"]))
     drive: tuple[tuple[str, Any], ...] = ()
     if drive_data is not None:  # motor tables, validated by caudal.config.motors
         drive = drive_from_dict(drive_data, foil.span)
@@ -299,6 +300,7 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
                   joints: tuple[JointSpec, ...]) -> Physics:
     """Check the planform keys against ``foil.span`` and resolve ``physics.finite_span``."""
     given = data.get("foil", {})
+    _check_fin_inertia(given, foil)
     if foil.span is None:
         for key in ("planform", "taper"):
             if key in given and not (key == "planform" and given[key] == "rectangular"):
@@ -328,6 +330,28 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
                         'chord: it takes foil.planform = "rectangular", not '
                         f'{show(foil.planform)}; use "lifting_line" (free joints included)')
     return replace(physics, finite_span=model)
+
+
+FIN_INERTIA = {"fin_mass": ("mass", "fin_inertia"), "fin_inertia": ("inertia", "fin_mass")}
+"""A whole fin's key -> the per-metre key it replaces and the whole fin's key it needs."""
+
+
+def _check_fin_inertia(given: Mapping[str, Any], foil: Foil) -> None:
+    """``foil.fin_mass`` and ``foil.fin_inertia`` (the whole fin's [kg, kg m^2]) need a span and
+    each other: a fin's mass and inertia are both the whole fin's or both per metre of span
+    (``foil.mass``, ``foil.inertia``), so that no key's unit depends on another key. Giving one
+    with its per-metre key is the exclusive group's error (:data:`caudal.config.schema.GROUPS`)."""
+    for key, (per_metre, partner) in FIN_INERTIA.items():
+        if key not in given:
+            continue
+        if foil.span is None:
+            raise CaseError(f"foil.{key}", f"needs foil.span (the fin's span, tip to tip): a "
+                            f"2-D section has foil.{per_metre} per metre of span")
+        if partner not in given:
+            raise CaseError(f"foil.{key}", f"needs foil.{partner} with it: the fin's mass and "
+                            "inertia are both the whole fin's (fin_mass [kg], fin_inertia "
+                            "[kg m^2] about the pivot axis) or both per metre of span (mass, "
+                            "inertia)")
 
 
 def default_case() -> Case:

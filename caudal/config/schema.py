@@ -116,7 +116,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
             0.0,
             ANY,
             "m",
-            "Centre of mass x_G along the body axis, measured from the pivot, positive forward.",
+            "Centre of mass x_G along the body axis, measured from the pivot, positive forward "
+            "(with span: the whole fin's).",
         ),
         "profile": Key(
             str,
@@ -133,9 +134,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
             POSITIVE,
             "m",
             "Fin span b, tip to tip (two free tips, symmetric about mid-span). Given: loads, "
-            "powers and energies are the whole fin's, with physics.finite_span; chord is then the "
-            "root chord and mass, inertia stay per metre of span (uniform). Absent: 2-D, per "
-            "metre of span, no tip losses.",
+            "powers, energies and the joints' designs are the whole fin's, with "
+            "physics.finite_span; chord is then the root chord, and the fin's mass and inertia "
+            "are fin_mass and fin_inertia, or mass and inertia per metre of span times the span "
+            "(uniform). Absent: 2-D, per metre of span, no tip losses.",
         ),
         "planform": Key(
             str,
@@ -152,6 +154,22 @@ SCHEMA: dict[str, dict[str, Key]] = {
             interval(0, 1, lo_open=True),
             "-",
             'Tip chord / root chord of planform = "tapered" (required there, refused otherwise).',
+        ),
+        "fin_mass": Key(
+            float,
+            None,
+            NON_NEGATIVE,
+            "kg",
+            "The whole fin's mass (with span, instead of mass; give fin_inertia with it; "
+            "docs/case-file.md, \"A fin's mass and inertia\").",
+        ),
+        "fin_inertia": Key(
+            float,
+            None,
+            NON_NEGATIVE,
+            "kg m^2",
+            "The whole fin's moment of inertia about the pivot axis (with span, instead of "
+            "inertia; give fin_mass with it).",
         ),
     },
     "motion": {
@@ -354,6 +372,8 @@ GROUPS: tuple[Group, ...] = (
     Group("motion", ("st_te", "st", "frequency")),
     Group("numerics", ("cycles", "chords", "duration")),
     Group("numerics", ("steps_per_cycle", "steps_per_chord", "time_step")),
+    Group("foil", ("mass", "fin_mass")),
+    Group("foil", ("inertia", "fin_inertia")),
 )
 """Exclusive groups: at most one key of each may be given."""
 

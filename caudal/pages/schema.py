@@ -71,7 +71,9 @@ def schema_markdown() -> str:
                         shown = keys[name].shown or show(keys[name].default)
                         defaults.append(f"{kind}: `{name} = {shown}`")
                 members = " \\| ".join(f"`{k}`" for k in g.keys)
-                lines.append(f"- {members} (default {'; '.join(defaults)})")
+                shared = {d.partition(": ")[2] for d in defaults}
+                text = shared.pop() if len(shared) == 1 else "; ".join(defaults)
+                lines.append(f"- {members} (default {text})")
         lines.append("")
     return "\n".join(lines).rstrip() + "\n"
 

@@ -56,7 +56,7 @@ def coupled_settings(case: Case) -> CoupledSettings:
             spec.parallel_stiffness, spec.damping, spec.series_stiffness, act,
             share * float(act.position(0.0)), share * float(act.velocity(0.0)))
     foil = case.foil
-    return CoupledSettings(FoilInertia(foil.mass, foil.inertia, foil.x_cg),
+    return CoupledSettings(FoilInertia(*foil.per_metre_mass_inertia(), foil.x_cg),
                            sway=joints.get("sway"), yaw=joints.get("yaw"))
 
 

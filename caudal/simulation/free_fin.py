@@ -3,7 +3,8 @@
 :func:`caudal.flow.coupled_span.simulate_span_coupled` marches the strips of
 :func:`caudal.simulation.build.span_inputs` with the fin's free joints. The joint is one
 rigid-body degree of freedom of the whole fin: its mass and moment of inertia are the whole
-fin's (:func:`fin_inertia`), its springs and damper the whole fin's (the ``[joints.*]`` keys,
+fin's (:func:`fin_inertia`: ``foil.fin_mass`` and ``foil.fin_inertia``, or the per-metre keys
+times the span), its springs and damper the whole fin's (the ``[joints.*]`` keys,
 per metre of span, times the span). Every strip is held to the run checks, the whole fin to its
 power balance and, over the last cycle, to its energy balance (:data:`ENERGY_TOLERANCE`).
 """
@@ -37,10 +38,10 @@ absolute work of the water and the actuators on the free joints in that cycle [-
 
 def fin_inertia(case: Case) -> FoilInertia:
     """The whole fin's mass [kg], moment of inertia about the pivot axis [kg m^2] and x_G [m]:
-    ``foil.mass`` and ``foil.inertia`` (per metre of span) times the span."""
+    ``foil.fin_mass`` and ``foil.fin_inertia``, or ``foil.mass`` and ``foil.inertia`` (per
+    metre of span) times the span (:meth:`caudal.config.model.Foil.fin_mass_inertia`)."""
     f = case.foil
-    assert f.span is not None
-    return FoilInertia(f.mass * f.span, f.inertia * f.span, f.x_cg)
+    return FoilInertia(*f.fin_mass_inertia(), f.x_cg)
 
 
 def fin_coupled_settings(case: Case) -> CoupledSettings:

@@ -94,11 +94,10 @@ def _simulate_at_speed(case: Case, progress: Callable[[float], None] | None,
     flow, checks, free, fin = _flow_of(case, progress)
     wall = time.perf_counter() - t0
     f = case.foil
-    scale = f.span or 1.0  # the whole fin's inertia: per metre, uniform along the span
+    # a fin's inertial loads are the whole fin's: its mass and inertia about the pivot axis
+    mass, inertia = f.fin_mass_inertia() if f.span is not None else f.per_metre_mass_inertia()
     fi, mi = inertial_loads(flow.heave_acceleration, flow.pitch, flow.pitch_velocity,
-                            flow.pitch_acceleration, mass=f.mass, inertia=f.inertia,
-                            x_cg=f.x_cg)
-    fi, mi = scale * fi, scale * mi
+                            flow.pitch_acceleration, mass=mass, inertia=inertia, x_cg=f.x_cg)
     area = fin.planform.area if fin is not None else None
     span_notes = [_span_note(case, fin)]
     m = case.motion
@@ -237,7 +236,7 @@ def chord_note(case: Case) -> str | None:
     scale = foil.chord / paper.chord
     kept = [(name, value, unit, power) for name, value, unit, power in (
         ("mass", paper.mass, "kg/m", 2), ("inertia", paper.inertia, "kg m^2/m", 4))
-        if getattr(foil, name) == value]
+        if value is not None and getattr(foil, name) == value]  # None: the fin's given whole
     if not kept:
         return None
     kept_text = " and ".join(f"foil.{n} = {v:g} {u}" for n, v, u, _ in kept)
