@@ -345,6 +345,14 @@ class Result:
                 if isinstance(v, int | float) and not isinstance(v, bool)}
 
     @property
+    def realised(self) -> dict[str, Value]:
+        """The free joints' realised first harmonics with units: ``h_amplitude`` [m],
+        ``h_phase_deg``, ``theta_amplitude_deg``, ``theta_phase_deg`` [deg] against cos(w t)
+        (at the self-propelled speed when the robot finds one); empty without free joints."""
+        return {k: _value(f"realised.{k}", v, self.whole_fin)
+                for k, v in self.simulation.free_joints.get("realised", {}).items()}
+
+    @property
     def lateral(self) -> JointDesign | None:
         """Spring design of the sway joint (None for an impulsive start or a joint at rest)."""
         return self.simulation.lateral

@@ -72,9 +72,15 @@ def _run(args: argparse.Namespace) -> int:
 
     for line in run_lines(summary):
         print(line)
+    free = {spec.name for spec in result.case.joints}
     for joint, name in (("sway", "lateral"), ("yaw", "rotational")):
         design = getattr(result, name, None)
-        if design is not None and design.motor is not None:
+        if design is None or design.motor is None:
+            continue
+        if joint in free:  # passive: what the battery table leaves out, said as such
+            print(f"{joint} joint: free, no motor (its battery power is 0); the [drive.{joint}] "
+                  f"motor moving it as it moved would cost: {design.best}")
+        else:
             print(f"{joint} drive ([drive.{joint}]), recommended: {design.best}")
     for note in summary.get("notes", ()):
         print(f"note: {note}")

@@ -2,8 +2,10 @@
 value}`` tables (sweep axes, design variables, the Python API's keywords).
 
 Setting a key of an exclusive group removes the other keys of that group, so ``motion.frequency``
-replaces a ``motion.st_te`` from the file; every value is validated again when the changed case
-is resolved (:func:`caudal.config.parse.case_from_dict`).
+replaces a ``motion.st_te`` from the file; setting a joint's mode likewise removes the file's keys
+of the other mode (``joints.yaw.mode = "free"`` the file's ``motion.theta0_deg`` and
+``motion.phase_deg``, ``"prescribed"`` the file's ``[joints.yaw]`` springs). Every value is
+validated again when the changed case is resolved (:func:`caudal.config.parse.case_from_dict`).
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import copy
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from caudal.config.joints import joint_key, set_joint_value
+from caudal.config.joints import drop_inapplicable, joint_key, set_joint_value
 from caudal.config.keys import Key, typename
 from caudal.config.model import Case
 from caudal.config.motors import lookup_motor_key
@@ -58,13 +60,18 @@ def apply_values(data: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str
     """Return a copy of ``data`` with ``{"section.key": value}`` set.
 
     Setting a key of an exclusive group removes the other keys of that group, so
-    ``motion.frequency`` replaces a ``motion.st_te`` from the file. Values are validated later,
-    by :func:`case_from_dict`.
+    ``motion.frequency`` replaces a ``motion.st_te`` from the file, and setting a joint's mode
+    removes the file's keys of its other mode (:func:`caudal.config.joints.drop_inapplicable`;
+    a key that ``values`` sets is kept, and refused later if it does not apply). Values are
+    validated later, by :func:`case_from_dict`.
     """
     out: dict[str, Any] = copy.deepcopy(dict(data))
     for dotted, value in values.items():
         if dotted.startswith("joints."):  # [joints.*] tables (caudal.config.joints)
             set_joint_value(out, dotted, value)
+            joint, _, key = dotted.removeprefix("joints.").partition(".")
+            if key == "mode" and isinstance(value, str):
+                drop_inapplicable(out, joint, value, keep=values)
             continue
         section, name, _ = _lookup(dotted)
         if section == "drive":

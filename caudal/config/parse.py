@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from caudal.config.joints import (
+    MOTION_KEYS,
     JointSpec,
     check_free_joint_options,
     joints_from_dict,
@@ -274,13 +275,15 @@ def case_from_dict(data: Mapping[str, Any], base: Path | None = None) -> Case:
     )
     robot = None if robot_data is None else robot_from_dict(robot_data, base)
     if robot is not None:
-        _check_robot(robot, foil, kind, data.get("motion", {}))
+        _check_robot(robot, foil, kind, data.get("motion", {}), {j.name for j in joints})
     return Case(fluid, foil, motion, numerics, motion_keys, drive, joints, physics, robot)
 
 
-def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str, Any]) -> None:
+def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str, Any],
+                 free: set[str]) -> None:
     """A robot needs the fin's span; a self-propelled one a motion that does not depend on the
-    forward speed it is to find."""
+    forward speed it is to find. A free joint's ``[motion]`` keys do not apply (its motion is
+    an outcome: a passive yaw needs neither ``alpha0_deg`` nor ``theta0_deg``)."""
     if foil.span is None:
         raise CaseError("robot", "needs foil.span (the fin's span): the whole fin's thrust is "
                         "what drives the body")
@@ -289,6 +292,8 @@ def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str,
     if kind != "harmonic":
         raise CaseError("robot.self_propelled", 'needs motion.kind = "harmonic"')
     for key, instead in SPEED_DEPENDENT_MOTION.items():
+        if any(key in MOTION_KEYS[name] for name in free):
+            continue
         group = group_of("motion", key)
         chosen = [k for k in (group.keys if group else ()) if k in given_motion]
         if key in given_motion or (not chosen and group and group.default_key(kind) == key):

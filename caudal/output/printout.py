@@ -12,7 +12,7 @@ from typing import Any
 
 from caudal.quantities import quantity, unit, whole_fin_of
 
-__all__ = ["run_lines", "battery_lines"]
+__all__ = ["run_lines", "battery_lines", "free_joint_lines"]
 
 BATTERY_ORDER = ("power", "sway_power", "yaw_power", "hotel_power", "energy_per_metre",
                  "cost_of_transport", "range", "endurance", "thrust_per_power")
@@ -49,9 +49,33 @@ def battery_lines(table: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+_REALISED = {"sway": ("h_amplitude", "h_phase_deg"),
+             "yaw": ("theta_amplitude_deg", "theta_phase_deg")}
+"""Each free joint's realised first harmonic in ``summary.json`` ``realised``."""
+
+
+def free_joint_lines(summary: Mapping[str, Any]) -> list[str]:
+    """One line per free joint: its realised amplitude and phase (at the self-propelled speed
+    when the robot finds one), and whether it is passive."""
+    realised, free = summary.get("realised", {}), summary.get("free_joints", {})
+    at = " at that speed" if summary.get("self_propulsion") else ""
+    lines = []
+    for joint, (amplitude, phase) in _REALISED.items():
+        entry = free.get(joint)
+        if not isinstance(entry, Mapping) or not _number(realised.get(amplitude)):
+            continue
+        passive = entry.get("actuator_work_per_cycle") == 0 and \
+            entry.get("series_load_amplitude") == 0
+        kind = "passive, on its spring" if passive else "driven through its series spring"
+        lines.append(f"free {joint} joint ({kind}){at}: amplitude {realised[amplitude]:.4g} "
+                     f"{unit(f'realised.{amplitude}')}, phase {realised[phase]:.4g} "
+                     f"{unit(f'realised.{phase}')} against the sway reference cos(w t)")
+    return lines
+
+
 def run_lines(summary: Mapping[str, Any]) -> list[str]:
     """The lines after ``wrote DIR``: the fin's thrust and power with their units, the
-    self-propelled speed, the battery table."""
+    self-propelled speed, the free joints' realised motion, the battery table."""
     lines = [line for line in (_fin_line(summary),) if line]
     sp = summary.get("self_propulsion")
     if sp:
@@ -59,6 +83,7 @@ def run_lines(summary: Mapping[str, Any]) -> list[str]:
         lines.append(f"self-propelled speed {sp['speed']:.4g} {u['speed']}: thrust "
                      f"{sp['thrust']:.4g} {u['thrust']} = body drag {sp['drag']:.4g} "
                      f"{u['drag']} (residual {100 * sp['residual']:+.2f} %, {sp['runs']} runs)")
+    lines += free_joint_lines(summary)
     if summary.get("battery"):
         lines += battery_lines(summary["battery"])
     return lines
