@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from caudal.config.joints import (
+    MOTION_KEYS,
     JointSpec,
     check_free_joint_options,
     joints_from_dict,
@@ -205,7 +206,8 @@ def case_from_dict(data: Mapping[str, Any], base: Path | None = None) -> Case:
         joints = joints_from_dict(joints_data, kind)
 
     fluid = Fluid(**vals["fluid"])
-    foil = Foil(**vals["foil"])
+    per_metre: dict[str, Any] = {"mass": None, "inertia": None}  # None: the fin's given whole
+    foil = Foil(**(per_metre | vals["foil"]))
     drive: tuple[tuple[str, Any], ...] = ()
     if drive_data is not None:  # motor tables, validated by caudal.config.motors
         drive = drive_from_dict(drive_data, foil.span)
@@ -279,16 +281,18 @@ def case_from_dict(data: Mapping[str, Any], base: Path | None = None) -> Case:
     )
     robot = None if robot_data is None else robot_from_dict(robot_data, base)
     if robot is not None:
-        _check_robot(robot, foil, kind, data.get("motion", {}), fluid.speed)
+        _check_robot(robot, foil, kind, data.get("motion", {}), fluid.speed,
+                     {j.name for j in joints})
         check_free_swimming(robot, foil, physics, joints)
     return Case(fluid, foil, motion, numerics, motion_keys, drive, joints, physics, robot)
 
 
 def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str, Any],
-                 speed: float) -> None:
+                 speed: float, free: set[str]) -> None:
     """A robot needs the fin's span, a prescribed forward speed ``speed`` [m/s] inside its drag
     table; a self-propelled one a motion that does not depend on the forward speed it is to
-    find."""
+    find. A free joint's ``[motion]`` keys do not apply (its motion is an outcome: a passive yaw
+    needs neither ``alpha0_deg`` nor ``theta0_deg``)."""
     if foil.span is None:
         raise CaseError("robot", "needs foil.span (the fin's span): the whole fin's thrust is "
                         "what drives the body")
@@ -298,6 +302,8 @@ def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str,
     if kind != "harmonic":
         raise CaseError("robot.self_propelled", 'needs motion.kind = "harmonic"')
     for key, instead in SPEED_DEPENDENT_MOTION.items():
+        if any(key in MOTION_KEYS[name] for name in free):
+            continue
         group = group_of("motion", key)
         chosen = [k for k in (group.keys if group else ()) if k in given_motion]
         if key in given_motion or (not chosen and group and group.default_key(kind) == key):
@@ -309,6 +315,7 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
                   joints: tuple[JointSpec, ...]) -> Physics:
     """Check the planform keys against ``foil.span`` and resolve ``physics.finite_span``."""
     given = data.get("foil", {})
+    _check_fin_inertia(given, foil)
     if foil.span is None:
         for key in ("planform", "taper"):
             if key in given and not (key == "planform" and given[key] == "rectangular"):
@@ -342,6 +349,28 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
                         'no 3-D correction to place (remove it, or finite_span = '
                         '"lifting_line")')
     return replace(physics, finite_span=model)
+
+
+FIN_INERTIA = {"fin_mass": ("mass", "fin_inertia"), "fin_inertia": ("inertia", "fin_mass")}
+"""A whole fin's key -> the per-metre key it replaces and the whole fin's key it needs."""
+
+
+def _check_fin_inertia(given: Mapping[str, Any], foil: Foil) -> None:
+    """``foil.fin_mass`` and ``foil.fin_inertia`` (the whole fin's [kg, kg m^2]) need a span and
+    each other: a fin's mass and inertia are both the whole fin's or both per metre of span
+    (``foil.mass``, ``foil.inertia``), so that no key's unit depends on another key. Giving one
+    with its per-metre key is the exclusive group's error (:data:`caudal.config.schema.GROUPS`)."""
+    for key, (per_metre, partner) in FIN_INERTIA.items():
+        if key not in given:
+            continue
+        if foil.span is None:
+            raise CaseError(f"foil.{key}", f"needs foil.span (the fin's span, tip to tip): a "
+                            f"2-D section has foil.{per_metre} per metre of span")
+        if partner not in given:
+            raise CaseError(f"foil.{key}", f"needs foil.{partner} with it: the fin's mass and "
+                            "inertia are both the whole fin's (fin_mass [kg], fin_inertia "
+                            "[kg m^2] about the pivot axis) or both per metre of span (mass, "
+                            "inertia)")
 
 
 def default_case() -> Case:

@@ -285,10 +285,10 @@ def check_free_swimming(robot: Robot, foil: Any, physics: Any, joints: tuple[Any
         if getattr(physics, name):
             raise CaseError(f"physics.{name}", "is not built for a free-swimming robot yet "
                             "(robot.free_swimming): remove it")
-    fin = foil.mass * foil.span
+    fin = foil.fin_mass_inertia()[0]
     if robot.mass is not None and not robot.mass > fin:
-        raise CaseError("robot.mass", f"{robot.mass:g} kg must exceed the fin's mass foil.mass x "
-                        f"foil.span = {fin:.4g} kg (the body is the robot without its fin)")
+        raise CaseError("robot.mass", f"{robot.mass:g} kg must exceed the fin's mass "
+                        f"{fin:.4g} kg (the body is the robot without its fin)")
     if foil.profile != "joukowski":
         raise CaseError("foil.profile", f"{foil.profile!r} is not built for a free-swimming "
                         'robot yet (robot.free_swimming): use "joukowski"')

@@ -83,10 +83,11 @@ def free_body_of(case: Case) -> FreeBody:
         assert robot.body_diameter is not None
         m_y, j_a = slender_body_added_mass(robot.body_length, robot.body_diameter,
                                            case.fluid.density)
-    return FreeBody(mass=robot.mass - foil.mass * foil.span, yaw_inertia=robot.yaw_inertia,
+    mass, inertia = foil.per_metre_mass_inertia()
+    return FreeBody(mass=robot.mass - mass * foil.span, yaw_inertia=robot.yaw_inertia,
                     added_sway=m_y, added_yaw=j_a, added_surge=robot.added_surge,
                     joint_offset=robot.joint_offset, span=foil.span,
-                    fin=FoilInertia(foil.mass, foil.inertia, foil.x_cg),
+                    fin=FoilInertia(mass, inertia, foil.x_cg),
                     drag_area=robot.drag_area or 0.0, drag_speed=robot.drag_speed,
                     drag_force=robot.drag_force, lateral_drag_area=robot.lateral_drag_area,
                     length=robot.body_length, heading_period=robot.heading_period)
