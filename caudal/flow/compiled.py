@@ -225,8 +225,9 @@ def _locate(z: ComplexArray, n: int, origin: complex, rot: complex, lam: float, 
     (and ``z`` updated where ``write_back``); returns how many were pushed."""
     hits = 0
     limit = a * (1.0 + 1e-6)
+    back = rot.conjugate() / (rot.real**2 + rot.imag**2)  # 1 / rot
     for k in range(n):
-        zb = (z[k] - origin) / rot
+        zb = (z[k] - origin) * back
         zk = _zeta(zb, lam, off)
         r = abs(zk)
         if r < limit:
@@ -255,8 +256,8 @@ def _velocity(zeta: ComplexArray, gamma: FloatArray, n: int, c: ComplexArray, h:
     for k in range(n):
         zk = zeta[k]
         dw = -_laurent(fd, zk) / zk + sums[k] / _TWO_PI_I
-        dz = _dz(zk, lam, off)
-        conj_u = dw / dz - gamma[k] / (2.0 * _TWO_PI_I) * _d2z(zk, lam, off) / (dz * dz)
+        inv_dz = 1.0 / _dz(zk, lam, off)
+        conj_u = (dw - gamma[k] / (2.0 * _TWO_PI_I) * _d2z(zk, lam, off) * inv_dz) * inv_dz
         out[k] = rot * conj_u.conjugate()
     return True
 
@@ -392,8 +393,8 @@ def _march(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, ints: IntArra
             ints[3] = 2
             return
         if i > 0:  # advance: Heun's step of the wake from pose i - 1 to pose i
-            ints[1] += _locate(z, n, origin[i - 1], rotation[i - 1], lam, off, a, zeta, z_body,
-                               True)
+            # the wake's circle-plane positions at pose i - 1 are those the last step located
+            # and shed (march.advance locates them again: the same values, intruders already out)
             if not _velocity(zeta, gamma, n, c, h, a, lam, off, delta, rotation[i - 1],
                              velocity[i - 1], yaw_rate[i - 1], u0):
                 ints[3] = 2
