@@ -345,7 +345,7 @@ def bench_free_swimming() -> dict[str, Any]:
             "clamped_seconds": clamped}
 
 
-def bench_sweep(cases: int = 60, jobs: int = 2) -> dict[str, Any]:
+def bench_sweep(cases: int = 1000, jobs: int = 2) -> dict[str, Any]:
     """``sweep_cases_per_second``: default cases (St_TE spread over 0.2 ... 0.5) through the
     sweep store on a local pool of ``jobs`` workers, into a new folder; the rate counts the
     pool's start (as a user's map pays it)."""

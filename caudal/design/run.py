@@ -119,6 +119,13 @@ def _candidates(design: Design, evaluations: list[Evaluation]) -> list[Evaluatio
     return out
 
 
+def _confirm_store(design: Design, folder: Path) -> Path:
+    """Where the full-numerics runs are stored: the search's own store when the search runs at
+    the base case's numerics (its cases are then the same, and stored already), a store of
+    their own otherwise."""
+    return folder / ("confirm" if design.search.numerics else "store")
+
+
 def _confirm(design: Design, folder: Path, evaluations: list[Evaluation],
              options: dict[str, Any]) -> tuple[Evaluation, list[tuple[Evaluation, Evaluation]]]:
     """The design: the best of the candidates at full numerics, and every (search, confirmed)
@@ -126,8 +133,8 @@ def _confirm(design: Design, folder: Path, evaluations: list[Evaluation],
     candidates = _candidates(design, evaluations)
     if not candidates:
         raise NoFeasibleDesignError(why_infeasible(evaluations, str(folder / "evaluations.csv")))
-    full = evaluate(design, [c.values for c in candidates], folder / "confirm", "confirm", 0,
-                    search_numerics=False, **options)
+    full = evaluate(design, [c.values for c in candidates], _confirm_store(design, folder),
+                    "confirm", 0, search_numerics=False, **options)
     pairs = list(zip(candidates, full, strict=True))
     chosen = best([f for _, f in pairs], design.objectives[0])
     if chosen is None:  # none holds at full numerics: the search's best, reported as such
@@ -181,8 +188,8 @@ def _pareto(design: Design, folder: Path, evaluations: list[Evaluation],
     points = front(evaluations, design.objectives)
     if not points:
         raise NoFeasibleDesignError(why_infeasible(evaluations, str(folder / "evaluations.csv")))
-    full = evaluate(design, [p.values for p in points], folder / "confirm", "front", 0,
-                    search_numerics=False, **options)
+    full = evaluate(design, [p.values for p in points], _confirm_store(design, folder),
+                    "front", 0, search_numerics=False, **options)
     (folder / "pareto").mkdir(exist_ok=True)
     for i, p in enumerate(points):
         atomic_write_text(folder / "pareto" / f"point_{i:02d}.toml",
