@@ -204,11 +204,16 @@ def test_a_fin_case_runs_through_the_lattice() -> None:
     result = simulate(case)  # type: ignore[arg-type]
     assert isinstance(result.metrics, HarmonicMetrics)
     motion = case.motion  # type: ignore[attr-defined]
+    from caudal.simulation.lattice import lattice_steps
+
     lattice = build_lattice(Planform(2 * CHORD, CHORD), 1 / 3, 3, 8)
-    run = simulate_lattice(lattice, motion, 0.4, 1000.0, 1 / motion.frequency / 40, 121)
+    dt, steps = lattice_steps(case, CHORD)  # type: ignore[arg-type]
+    per_cycle = round(1 / motion.frequency / dt)
+    assert steps == 3 * per_cycle and dt * 0.4 <= 0.8 * CHORD / 3 * (1 + 1e-12)
+    run = simulate_lattice(lattice, motion, 0.4, 1000.0, dt, steps + 1)
     q = 0.5 * 1000.0 * 0.4**2 * lattice.planform.area
     assert result.metrics.C_T == pytest.approx(
-        run.force_x[80:120].mean() / q, rel=0.02)
+        run.force_x[2 * per_cycle:3 * per_cycle].mean() / q, rel=0.02)
     assert any("vortex lattice" in note for note in result.notes)
 
 

@@ -2,7 +2,9 @@
 
 The fin's mean surface as :func:`caudal.flow.lattice.mesh.build_lattice` of the case's
 planform, pivot and ``numerics.chordwise_panels`` x ``numerics.spanwise_panels``, marched by
-:func:`caudal.flow.lattice.unsteady.simulate_lattice` at the case's time step; the record is
+:func:`caudal.flow.lattice.unsteady.simulate_lattice` at its own time step
+(:func:`lattice_steps`: the shed ring a fixed fraction of a panel long, not the 2-D march's
+step); the record is
 a :class:`caudal.simulation.span.FinRun` whose loads are the whole fin's [N, N m], as the
 lifting line's. The lattice is thin: ``foil.thickness`` and ``foil.profile`` do not enter
 (docs/theory.md, section 11). With ``physics.viscous_drag`` each spanwise panel's strip adds
@@ -19,6 +21,7 @@ import numpy as np
 from caudal.config.model import Case
 from caudal.errors import DivergenceError
 from caudal.flow.drag import DragLoads, with_profile_drag
+from caudal.flow.kinematics import HarmonicMotion
 from caudal.flow.lattice.mesh import Lattice, build_lattice
 from caudal.flow.lattice.unsteady import LatticeRun, simulate_lattice
 from caudal.flow.solver import FlowResult
@@ -26,7 +29,31 @@ from caudal.simulation.build import drag_loads
 from caudal.simulation.checks import check_value, power_balance
 from caudal.simulation.span import FinRun
 
-__all__ = ["simulate_lattice_fin"]
+__all__ = ["simulate_lattice_fin", "lattice_steps", "WAKE_RATIO", "MIN_STEPS_PER_CYCLE"]
+
+WAKE_RATIO = 0.8
+"""The lattice's time step: the ring shed each step is this many chordwise panels long
+(``U dt = WAKE_RATIO c / n_c``, the mean chord). The lattice's answer depends mostly on this
+ratio and converges at first order when panels and steps are refined at a fixed ratio
+(docs/theory.md, section 11: at 256 steps per cycle, a ratio of 0.13 on the default panels, C_T
+was 14 % above its value at 0.8)."""
+
+MIN_STEPS_PER_CYCLE = 32
+"""Fewest lattice steps per motion cycle (a fast, short fin would otherwise get too few for the
+cycle's loads and the drives' derivatives)."""
+
+
+def lattice_steps(case: Case, mean_chord: float) -> tuple[float, int]:
+    """The lattice's time step [s] and number of steps for ``case``: harmonic motion takes
+    :data:`WAKE_RATIO` (at least :data:`MIN_STEPS_PER_CYCLE` steps per cycle) over the case's
+    cycles; an impulsive start the case's own step."""
+    motion, n = case.motion, case.numerics
+    if not isinstance(motion, HarmonicMotion) or n.cycles is None:
+        return n.time_step, n.steps
+    panel = mean_chord / n.chordwise_panels
+    per_cycle = max(MIN_STEPS_PER_CYCLE,
+                    int(np.ceil(motion.period * case.fluid.speed / (WAKE_RATIO * panel))))
+    return motion.period / per_cycle, int(n.cycles) * per_cycle
 
 
 def simulate_lattice_fin(case: Case,
@@ -42,8 +69,9 @@ def simulate_lattice_fin(case: Case,
     assert planform is not None
     lattice = build_lattice(planform, case.foil.pivot, case.numerics.chordwise_panels,
                             case.numerics.spanwise_panels)
+    time_step, steps = lattice_steps(case, planform.area / planform.span)
     run = simulate_lattice(lattice, case.motion, case.fluid.speed, case.fluid.density,
-                           case.numerics.time_step, case.numerics.steps + 1)
+                           time_step, steps + 1)
     if progress is not None:
         progress(1.0)
     if not np.all(np.isfinite(run.force_x) & np.isfinite(run.force_y)
