@@ -11,7 +11,7 @@ import pytest
 from caudal.sweep import load_sweep
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-NOT_SWEEPS = ("robot.toml", "design_robot.toml")
+NOT_SWEEPS = ("robot.toml", "design_robot.toml", "design_passive.toml")
 """The example case and design files (tested in :func:`test_example_robot_and_design_parse`)."""
 SWEEPS = sorted(p.name for p in EXAMPLES.glob("*.toml")
                 if not p.name.startswith("motor_") and p.name not in NOT_SWEEPS)

@@ -48,8 +48,11 @@ def _design(args: argparse.Namespace) -> int:
         print(line)
     if outcome.best is not None:
         value = outcome.confirmed[0]
+        from caudal.config.joints import applicable
+
+        applies = applicable(design.base, outcome.best.values)  # not a free yaw's theta0
         where = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
-                          for k, v in outcome.best.values.items())
+                          for k, v in applies.items())
         print(f"wrote {out}: design.md, best/ (case.toml), evaluations.csv ({n} evaluations, "
               f"{outcome.wall_seconds:.0f} s)")
         print(f"best: {where}; {names} = {value:.4g} at full numerics"

@@ -12,8 +12,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from caudal.config.joints import JOINT_SCHEMA, applicable
 from caudal.design.search import Evaluation, best
 from caudal.design.spec import Design, Objective, resolve_output
+from caudal.drive import SCHEMES
 from caudal.quantities import unit, whole_fin_of
 
 __all__ = ["FLAT_WITHIN", "Flatness", "flatness", "flatness_lines", "choice_lines",
@@ -59,8 +61,9 @@ def flatness(design: Design, evaluations: Sequence[Evaluation]) -> Flatness | No
         return None
     band = [ev for ev in evaluations if _within(ev, top.objectives[0], objective)]
     ranges: dict[str, Any] = {}
-    for v in design.variables:
-        values = [ev.values[v.key] for ev in band if v.key in ev.values]
+    for v in design.variables:  # over the evaluations where the variable applies
+        values = [ev.values[v.key] for ev in band
+                  if v.key in applicable(design.base, ev.values)]
         if values and all(isinstance(x, int | float) and not isinstance(x, bool)
                           for x in values):
             ranges[v.key] = (min(values), max(values))
@@ -101,12 +104,17 @@ def _row_value(row: Mapping[str, Any], name: str) -> Any:
         return None
 
 
-def choice_lines(design: Design, evaluations: Sequence[Evaluation]) -> list[str]:
+def choice_lines(design: Design, evaluations: Sequence[Evaluation],
+                 confirmed: Sequence[tuple[Evaluation, Evaluation]] = ()) -> list[str]:
     """design.md's table of each categorical variable: the best design of every choice side by
-    side (its values, objective, speed, battery power, range), and the choices none of whose
-    evaluations succeeded named as such."""
+    side (its values, objective, speed, battery power, range; a variable that does not apply to
+    the choice, such as a prescribed yaw's amplitude where the yaw is free, as "does not
+    apply"), the choices none of whose evaluations succeeded named as such, and the best
+    choices' objectives at full numerics (``confirmed``: the (search, full numerics) pairs) with
+    their difference."""
     objective = design.objectives[0]
     lines: list[str] = []
+    full = {id(found): again for found, again in confirmed}
     for v in design.variables:
         if not v.choices:
             continue
@@ -117,6 +125,8 @@ def choice_lines(design: Design, evaluations: Sequence[Evaluation]) -> list[str]
                   "| " + " | ".join([v.key, *others, objective.name, *CHOICE_OUTPUTS,
                                      "evaluations", "failed"]) + " |",
                   "|---" * (len(others) + len(CHOICE_OUTPUTS) + 4) + "|"]
+        at_full: list[tuple[Any, float]] = []
+        springs: list[str] = []
         for choice in v.choices:
             mine = [ev for ev in evaluations if ev.values.get(v.key) == choice]
             failed = sum(ev.status != "ok" for ev in mine)
@@ -128,13 +138,92 @@ def choice_lines(design: Design, evaluations: Sequence[Evaluation]) -> list[str]
                     CHOICE_OUTPUTS)) + f" {len(mine)} | {failed} |")
                 continue
             whole = whole_fin_of(top.row)
-            cells = [_g(top.values.get(k)) for k in others] + [_g(top.objectives[0])]
+            applies = applicable(design.base, top.values)
+            cells = [_g(top.values.get(k)) if k in applies else "does not apply"
+                     for k in others] + [_g(top.objectives[0])]
             for name in CHOICE_OUTPUTS:
                 value = _row_value(top.row, name)
                 cells.append("-" if value is None else f"{_g(value)} {unit(name, whole)}")
             lines.append(f"| {choice} | " + " | ".join(cells) + f" | {len(mine)} | {failed} |")
+            springs += _springs_to_order(v.key, choice, applies, top.row)
+            again = full.get(id(top))
+            if again is not None and again.status == "ok" and again.objectives:
+                at_full.append((choice, again.objectives[0]))
         lines.append("")
+        if springs:
+            joint = v.key.split(".")[1]
+            lines += [f"The {joint} joint's springs to order (free) or its motor's drive "
+                      "(prescribed), of each choice's best design:", "", *springs, ""]
+        lines += _difference_lines(objective, at_full)
     return lines
+
+
+_DOF = {"sway": "lateral", "yaw": "rotational"}
+FREE_SPRINGS = ("parallel_stiffness", "damping", "series_stiffness")
+"""A free joint's ``[joints.*]`` springs and damper, per metre of span."""
+
+
+def spring_text(joint: str, values: Mapping[str, Any], span: float | None) -> str:
+    """A free joint's springs to order: each of :data:`FREE_SPRINGS` in ``values`` (a zero
+    damper or series spring left out) with its unit per metre of span, and for a fin of
+    ``span`` [m] the whole fin's (the key times the span, as the fin's joint takes it)."""
+    texts = []
+    for name in FREE_SPRINGS:
+        value = values.get(name)
+        if not isinstance(value, int | float) or (not value and name != "parallel_stiffness"):
+            continue
+        per_metre = JOINT_SCHEMA[joint][name].unit  # e.g. "N m/rad per m"
+        text = f"{name.replace('_', ' ')} {_g(value)} {per_metre}"
+        if span is not None:
+            text += f" ({_g(value * span)} {per_metre.rsplit(' per ', 1)[0]} for the whole fin)"
+        texts.append(text)
+    return ", ".join(texts) or "no spring"
+
+
+def _springs_to_order(key: str, choice: Any, values: Mapping[str, Any],
+                      row: Mapping[str, Any]) -> list[str]:
+    """For a joint's mode (``joints.<joint>.mode``): the free joint's springs (its keys per
+    metre of span, and the whole fin's), or the prescribed joint's recommended drive and its
+    spring (the whole fin's with a span)."""
+    parts = key.split(".")
+    if len(parts) != 3 or parts[0] != "joints" or parts[2] != "mode" or parts[1] not in _DOF:
+        return []
+    joint, dof = parts[1], _DOF[parts[1]]
+    whole = whole_fin_of(row)
+    if choice == "free":
+        span = row.get("span_span")
+        given = {name: values[f"joints.{joint}.{name}"] for name in FREE_SPRINGS
+                 if f"joints.{joint}.{name}" in values}
+        text = spring_text(joint, given, span if isinstance(span, int | float) else None) \
+            if given else "the base case's springs"
+        return [f"- {choice}: {text}; no motor"]
+    index = row.get(f"{dof}_best_scheme_index")  # a sweep table holds numbers only
+    if not isinstance(index, int | float) or not 0 <= int(index) < len(SCHEMES):
+        return []
+    scheme = SCHEMES[int(index)]
+    texts = [f"{choice}: the {joint} motor's recommended drive {scheme}"]
+    for name in ("stiffness", "compliance"):
+        column = f"{dof}_{scheme}_electrical_{name}"
+        value = row.get(column)
+        if isinstance(value, int | float) and value:
+            texts.append(f"{name} {_g(value)} {unit(column, whole)}")
+    power = row.get(f"{dof}_best_power")
+    if isinstance(power, int | float):
+        texts.append(f"battery power {_g(power)} {unit(f'{dof}_best_power', whole)}")
+    return [f"- {', '.join(texts)}"]
+
+
+def _difference_lines(objective: Objective, at_full: Sequence[tuple[Any, float]]) -> list[str]:
+    """The best design of each choice at full numerics, and how much the best choice gains."""
+    if len(at_full) < 2:
+        return []
+    ranked = sorted(at_full, key=lambda c: c[1], reverse=objective.maximize)
+    (first, a), (second, b) = ranked[0], ranked[1]
+    text = ", ".join(f"{c}: {_g(x)}" for c, x in at_full)
+    gain = f" ({100 * (a / b - 1.0):+.1f} %)" if b else ""
+    return [f"At full numerics, the best design of each choice: {text}; {first} is "
+            f"{'ahead of' if objective.maximize else 'below'} {second} by {_g(abs(a - b))}"
+            f"{gain} in {objective.name}.", ""]
 
 
 def failure_lines(evaluations: Sequence[Evaluation], markdown: bool = True) -> list[str]:
@@ -158,6 +247,11 @@ def confirmed_lines(design: Design, pairs: Sequence[tuple[Evaluation, Evaluation
     """design.md's table of the candidates run again at full numerics, the chosen one marked."""
     objective = design.objectives[0]
     keys = [v.key for v in design.variables]
+
+    def cell(found: Evaluation, key: str) -> str:
+        applies = applicable(design.base, found.values)
+        return _g(found.values.get(key)) if key in applies else "does not apply"
+
     lines = ["## The candidates at full numerics", "",
              f"The {len(pairs)} best distinct designs of the search, run again at the base "
              f"case's numerics; the best of them there is the design ({objective_word(objective)}"
@@ -168,7 +262,7 @@ def confirmed_lines(design: Design, pairs: Sequence[tuple[Evaluation, Evaluation
         value = (_g(full.objectives[0]) + ("" if full.feasible else " (breaks a constraint)")
                  if full.status == "ok" and full.objectives else f"failed: {full.error}")
         mark = "**chosen**" if found is chosen else ""
-        lines.append("| " + " | ".join([*(_g(found.values.get(k)) for k in keys),
+        lines.append("| " + " | ".join([*(cell(found, k) for k in keys),
                                          _g(found.objectives[0]), value, mark]) + " |")
     return lines + [""]
 

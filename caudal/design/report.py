@@ -11,6 +11,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from caudal.design.findings import FREE_SPRINGS, spring_text
 from caudal.design.search import Evaluation
 from caudal.design.spec import Design, Objective, resolve_output
 from caudal.files import atomic_write_text
@@ -73,7 +74,11 @@ def drive_lines(result: Any) -> list[str]:
         design = getattr(result, name)
         if joint in free:
             spec = next(s for s in result.case.joints if s.name == joint)
-            lines.append(f"- **{joint}**: free joint on a spring only ({spec}), no motor.")
+            ordered = spring_text(joint, {n: getattr(spec, n) for n in FREE_SPRINGS},
+                                  result.case.foil.span)
+            driven = ", driven by its actuator through the series spring" \
+                if spec.actuator_amplitude else ", no motor"
+            lines.append(f"- **{joint}**: free joint{driven}: {ordered}.")
             continue
         if design is None:
             lines.append(f"- **{joint}**: does not move.")
@@ -123,10 +128,15 @@ def design_markdown(design: Design, best: Evaluation, result: Any, evaluations: 
     """design.md: in plain words, what to build and how sure the optimum is."""
     s = result.summary()
     objective = design.objectives[0]
-    motion = [f"frequency {_g(s.get('frequency_hz'))} Hz",
-              f"sway amplitude h0 = {_g(s.get('h0'))} m",
-              f"yaw amplitude {_g(s.get('theta0_deg'))} deg",
-              f"yaw leading sway by {_g(result.case.motion.phase * 180 / math.pi)} deg",
+    free = {spec.name for spec in result.case.joints}
+    realised = s.get("realised", {})
+    sway = (f"sway free: its realised amplitude h0 = {_g(s.get('h0'))} m" if "sway" in free
+            else f"sway amplitude h0 = {_g(s.get('h0'))} m")
+    yaw = ([f"yaw free: its realised amplitude {_g(s.get('theta0_deg'))} deg, leading the sway "
+            f"reference by {_g(realised.get('theta_phase_deg'))} deg"] if "yaw" in free else
+           [f"yaw amplitude {_g(s.get('theta0_deg'))} deg",
+            f"yaw leading sway by {_g(result.case.motion.phase * 180 / math.pi)} deg"])
+    motion = [f"frequency {_g(s.get('frequency_hz'))} Hz", sway, *yaw,
               f"pivot {_g(result.case.foil.pivot)} chords behind the leading edge"]
     lines = [f"# The design: {objective_text(objective)}", "",
              f"{evaluations} evaluations at the search's numerics "

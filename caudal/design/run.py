@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from caudal.config.joints import applicable
 from caudal.design.findings import (
     choice_lines,
     confirmed_lines,
@@ -64,10 +65,12 @@ def _replaceable(path: Path) -> None:
 
 def _sensitivity_points(design: Design, values: dict[str, Any]
                         ) -> tuple[list[str], list[dict[str, Any]]]:
-    """The continuous variables and, for each, the optimum with it at -10 % and +10 %."""
+    """The continuous variables that apply at the optimum (not a free yaw's prescribed
+    amplitude, say) and, for each, the optimum with it at -10 % and +10 %."""
     keys, points = [], []
+    applies = applicable(design.base, values)
     for v in design.variables:
-        if v.continuous and isinstance(values.get(v.key), int | float):
+        if v.continuous and isinstance(values.get(v.key), int | float) and v.key in applies:
             keys.append(v.key)
             for factor in (1.0 - SENSITIVITY, 1.0 + SENSITIVITY):
                 x = values[v.key] * factor
@@ -97,7 +100,9 @@ design (the search's numerics rank designs less finely than the differences betw
 
 
 def _candidates(design: Design, evaluations: list[Evaluation]) -> list[Evaluation]:
-    """The :data:`CONFIRMED` best feasible evaluations at distinct design points."""
+    """The :data:`CONFIRMED` best feasible evaluations at distinct design points, and the best
+    of each choice of every categorical variable that is not among them (so that design.md
+    compares the choices at full numerics too)."""
     sign = 1.0 if design.objectives[0].maximize else -1.0
     ranked = sorted((ev for ev in evaluations if ev.feasible),
                     key=lambda ev: -sign * ev.objectives[0])
@@ -107,6 +112,11 @@ def _candidates(design: Design, evaluations: list[Evaluation]) -> list[Evaluatio
             out.append(ev)
         if len(out) == CONFIRMED:
             break
+    for v in design.variables:
+        for choice in v.choices:
+            top = next((ev for ev in ranked if ev.values.get(v.key) == choice), None)
+            if top is not None and all(top.values != c.values for c in out):
+                out.append(top)
     return out
 
 
@@ -144,7 +154,7 @@ def _single(design: Design, folder: Path, evaluations: list[Evaluation],
         key: (runs[2 * i], runs[2 * i + 1]) for i, key in enumerate(keys)}
     text = design_markdown(design, found, result, len(evaluations), table, confirmed)
     extra = [*confirmed_lines(design, pairs, found), *flatness_lines(
-        design, flatness(design, evaluations)), *choice_lines(design, evaluations),
+        design, flatness(design, evaluations)), *choice_lines(design, evaluations, pairs),
         *failure_lines(evaluations)]
     atomic_write_text(folder / "design.md", _before_files(text, extra))
     _figure(design, evaluations, folder)

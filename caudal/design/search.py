@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from caudal.config.joints import applicable
 from caudal.config.model import Case
 from caudal.config.overrides import apply_values
 from caudal.config.parse import case_from_dict
@@ -56,10 +57,14 @@ class Evaluation:
 
 
 def base_case(design: Design, values: dict[str, Any], search_numerics: bool = True) -> Case:
-    """The case of a design point: the base with ``values`` (and the search's numerics)."""
+    """The case of a design point: the base with ``values`` (and the search's numerics); a
+    variable that does not apply to the joint modes of the point (a prescribed yaw's amplitude
+    where the yaw is free, a free yaw's spring where it is prescribed) is left out
+    (:func:`caudal.config.joints.applicable`)."""
     extra = {f"numerics.{k}": v for k, v in design.search.numerics.items()} \
         if search_numerics else {}
-    return case_from_dict(apply_values(design.base, {**extra, **values}), design.base_dir)
+    return case_from_dict(apply_values(design.base, {**extra, **applicable(design.base, values)}),
+                          design.base_dir)
 
 
 def _score(design: Design, row: dict[str, Any]) -> tuple[tuple[float, ...], tuple[float, ...]]:
