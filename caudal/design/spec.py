@@ -26,6 +26,7 @@ Two numbers are bounds (a list of two strings, or of more than two values, are c
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -33,6 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from caudal.config.joints import applicable
 from caudal.config.load import read_case_file
 from caudal.config.overrides import apply_values, key_of
 from caudal.config.parse import case_from_dict
@@ -274,17 +276,39 @@ def parse_design(data: Mapping[str, Any], base_dir: str | Path = ".") -> Design:
 
 
 def _check_values(design: Design, folder: Path) -> None:
-    """Each variable's bounds (or each choice), the others at the base case's values, make a
-    valid case: a bound no case may take is refused before any work, naming the variable."""
+    """Each variable's bounds (or each choice), the others at the base case's values or at a
+    choice of the joints' modes under which the variable applies
+    (:func:`caudal.config.joints.applicable`), make a valid case: a bound no case may take is
+    refused before any work, naming the variable."""
+    modes = [v for v in design.variables if v.key.startswith("joints.")
+             and v.key.endswith(".mode") and v.choices]
+    settings = [dict(zip([m.key for m in modes], combo, strict=True))
+                for combo in itertools.product(*(m.choices or () for m in modes))] or [{}]
     for v in design.variables:
         for value in v.choices or (v.low, v.high):
             if v.integer and isinstance(value, float):
                 value = int(round(value))
-            try:
-                case_from_dict(apply_values(design.base, {v.key: value}), folder)
-            except CaseError as exc:
+            error = _first_error(design, folder, v.key, value, settings)
+            if error is not None:
                 what = "the choice" if v.choices else "the bound"
-                raise CaseError(v.key, f"{what} {value!r} makes no valid case: {exc}") from None
+                raise CaseError(v.key, f"{what} {value!r} makes no valid case: {error}")
+
+
+def _first_error(design: Design, folder: Path, key: str, value: Any,
+                 settings: Sequence[Mapping[str, Any]]) -> CaseError | None:
+    """None if ``key = value`` makes a valid case under one of the modes' ``settings`` where it
+    applies (or the base case's); else the error of the first it applies under."""
+    first: CaseError | None = None
+    for setting in settings:
+        values = applicable(design.base, {**setting, key: value})
+        if key not in values:
+            continue
+        try:
+            case_from_dict(apply_values(design.base, values), folder)
+            return None
+        except CaseError as exc:
+            first = first or exc
+    return first
 
 
 def load_design(path: str | Path) -> Design:
