@@ -33,7 +33,7 @@ from caudal.flow.kernels import TREE_CROSSOVER, _direct
 from caudal.flow.march import FlowSettings, Foil
 from caudal.flow.wake import merge_pass_marked
 
-__all__ = ["MarchState", "compilable", "march_range", "new_state", "body_arrays",
+__all__ = ["MarchState", "compilable", "march_range", "new_state", "body_arrays", "pauses",
            "OK", "DIVERGED", "NEEDS_TREE"]
 
 ComplexArray = NDArray[np.complex128]
@@ -125,6 +125,16 @@ def march_range(state: MarchState, body: tuple[FloatArray, ComplexArray, Complex
            state.angular_impulse, state.shed, state.suction, scalars, c, h, added, *poses,
            first, last)
     return int(state.ints[3])
+
+
+def pauses(n_steps: int, wanted: set[int], cycle: int | None,
+           progress: bool) -> tuple[list[int], set[int]]:
+    """The steps after which a compiled march returns to Python: those ``wanted`` (an
+    observer's, snapshots), each cycle end when a periodic stop checks every ``cycle`` steps,
+    about every twentieth of the run with a progress report, and the last; and the cycle ends."""
+    ends = set(range(0, n_steps + 1, cycle)) if cycle is not None else set()
+    ticks = set(range(0, n_steps + 1, max(1, n_steps // 20))) if progress else set()
+    return sorted({i for i in wanted | ends | ticks if 0 <= i <= n_steps} | {n_steps}), ends
 
 
 _SHARED_LOADED: list[bool] = []

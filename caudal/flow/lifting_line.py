@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from caudal.errors import DivergenceError
-from caudal.flow import compiled_span
+from caudal.flow import compiled, compiled_span
 from caudal.flow.geometry import outline
 from caudal.flow.kinematics import (
     Motion,
@@ -569,10 +569,11 @@ def _march_compiled(strips: list[_Strip], state: MotionState, time: FloatArray, 
     march = compiled_span.new_span_state(len(strips), n, settings[0].speed)
     arrays = compiled_span.strip_arrays(foils, settings)
     snaps = set(settings[0].snapshot_steps)
-    ends = set(range(0, n + 1, stop.steps_per_cycle)) if stop is not None else set()
-    ticks = set(range(0, n + 1, max(1, n // 20))) if progress is not None else set()
+    pauses, ends = compiled.pauses(n, observed | snaps,
+                                   stop.steps_per_cycle if stop is not None else None,
+                                   progress is not None)
     first, last = 0, n
-    for i in sorted({k for k in observed | snaps | ends | ticks if 0 <= k <= n} | {n}):
+    for i in pauses:
         status = compiled_span.march_span(march, arrays, stacked, q, first, i)  # type: ignore[arg-type]
         if status == 2:
             return None

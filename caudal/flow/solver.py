@@ -258,9 +258,9 @@ def _simulate_compiled(foil: Foil, motion: Motion, settings: FlowSettings,
     body = compiled.body_arrays(foil, settings)
     observed = set(observe_steps) if observer is not None else set()
     snap_steps = set(settings.snapshot_steps)
-    cycle_ends = set(range(0, n + 1, stop.steps_per_cycle)) if stop is not None else set()
-    ticks = set(range(0, n + 1, max(1, n // 20))) if progress is not None else set()
-    stops = sorted({i for i in observed | snap_steps | cycle_ends | ticks if 0 <= i <= n} | {n})
+    stops, cycle_ends = compiled.pauses(n, observed | snap_steps,
+                                        stop.steps_per_cycle if stop is not None else None,
+                                        progress is not None)
     body_outline = outline(foil.cmap)
     snaps: list[WakeSnapshot] = []
     first, last = 0, n
