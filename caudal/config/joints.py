@@ -21,7 +21,7 @@ from caudal.errors import CaseError
 
 __all__ = ["MODES", "JOINT_SCHEMA", "MOTION_KEYS", "JointSpec", "joints_from_dict",
            "motion_values", "check_free_joint_options", "joint_key", "set_joint_value",
-           "joint_mode", "inapplicable_keys", "drop_inapplicable", "applicable"]
+           "joint_mode", "not_applying", "drop_inapplicable", "applicable"]
 
 MODES = ("prescribed", "free")
 
@@ -235,53 +235,40 @@ def joint_mode(data: Mapping[str, Any], name: str) -> str:
     return str(table.get("mode", "prescribed")) if isinstance(table, Mapping) else "prescribed"
 
 
-def inapplicable_keys(data: Mapping[str, Any], name: str, mode: str) -> list[str]:
-    """The dotted keys of a case dict that do not apply to joint ``name`` in ``mode``: a free
-    joint's ``[motion]`` keys (:data:`MOTION_KEYS`: its motion is an outcome), and a prescribed
-    joint's ``[joints.<name>]`` keys other than ``mode`` (its springs act only when free)."""
+def not_applying(name: str, mode: str) -> frozenset[str]:
+    """Every dotted key that does not apply to joint ``name`` in ``mode``: a free joint's
+    ``[motion]`` keys (:data:`MOTION_KEYS`: its motion is an outcome), and a prescribed joint's
+    ``[joints.<name>]`` keys other than ``mode`` (its springs act only when free)."""
     if mode == "free":
-        motion = data.get("motion", {})
-        return [f"motion.{k}" for k in MOTION_KEYS[name]
-                if isinstance(motion, Mapping) and k in motion]
-    joints = data.get("joints", {})
-    table = joints.get(name, {}) if isinstance(joints, Mapping) else {}
-    return [f"joints.{name}.{k}" for k in table if k != "mode"] \
-        if isinstance(table, Mapping) else []
+        return frozenset(f"motion.{k}" for k in MOTION_KEYS[name])
+    return frozenset(f"joints.{name}.{k}" for k in JOINT_SCHEMA[name] if k != "mode")
 
 
 def drop_inapplicable(data: dict[str, Any], name: str, mode: str,
                       keep: Iterable[str] = ()) -> None:
     """Remove from a case dict the keys that do not apply to joint ``name`` in ``mode``
-    (:func:`inapplicable_keys`), except those in ``keep``: a mode set by an override replaces
-    the base's description of the other mode, as a key of an exclusive group replaces the
-    group's others."""
-    kept = set(keep)
-    for dotted in inapplicable_keys(data, name, mode):
-        if dotted in kept:
-            continue
-        parts = dotted.split(".")
-        table = data["motion"] if parts[0] == "motion" else data["joints"][name]
-        table.pop(parts[-1], None)
+    (:func:`not_applying`), except those in ``keep``: a mode set by an override replaces the
+    base's description of the other mode, as a key of an exclusive group replaces the group's
+    others."""
+    for dotted in not_applying(name, mode) - set(keep):
+        section, _, key = dotted.partition(".")
+        table = data.get(section, {})
+        if section == "joints":
+            table = table.get(name, {}) if isinstance(table, Mapping) else {}
+            key = key.partition(".")[2]
+        if isinstance(table, dict):
+            table.pop(key, None)
 
 
 def applicable(data: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str, Any]:
     """``values`` (``{"section.key": value}``) less the keys that do not apply to the joints'
-    modes, as ``values`` set them or the case dict ``data`` gives them: a design's variable of
-    the prescribed yaw (``motion.theta0_deg``) at a point where the yaw is free, or of the free
-    yaw's spring where it is prescribed."""
-    modes = {name: str(values.get(f"joints.{name}.mode", joint_mode(data, name)))
-             for name in JOINT_SCHEMA}
-    out = {}
-    for dotted, value in values.items():
-        section, _, rest = dotted.partition(".")
-        joint, _, key = rest.partition(".")
-        if section == "motion" and any(rest in MOTION_KEYS[n] and m == "free"
-                                       for n, m in modes.items()):
-            continue
-        if section == "joints" and key != "mode" and modes.get(joint) != "free":
-            continue
-        out[dotted] = value
-    return out
+    modes (:func:`not_applying`), as ``values`` set them or the case dict ``data`` gives them: a
+    design's variable of the prescribed yaw (``motion.theta0_deg``) at a point where the yaw is
+    free, or of the free yaw's spring where it is prescribed."""
+    dropped = frozenset().union(*(
+        not_applying(name, str(values.get(f"joints.{name}.mode", joint_mode(data, name))))
+        for name in JOINT_SCHEMA))
+    return {dotted: value for dotted, value in values.items() if dotted not in dropped}
 
 
 def set_joint_value(data: dict[str, Any], dotted: str, value: Any) -> None:
