@@ -156,7 +156,7 @@ def test_the_power_balance_flags_energy_from_nowhere() -> None:
 
 
 @pytest.mark.parametrize("numerics", [
-    [],  # the default core and release: C_T 5.5, 6.1 and 7.3 at 64, 256 and 512 steps
+    ["numerics.steps_per_cycle=64"],  # default core and release: C_T 5.5, 6.1, 7.3 at 64-512
     ["numerics.core_radius=1e-4", "numerics.release_fraction=0.1", "numerics.cycles=3",
      "numerics.steps_per_cycle=64", "numerics.average_cycles=1"],  # C_T 1.15
 ])
@@ -165,10 +165,10 @@ def test_an_unresolved_wake_at_st_te_2_is_refused(numerics: list[str]) -> None:
     moves by a factor 4 with the step and the release fraction, and its loads are not the mirror
     image of themselves half a cycle later, as the symmetric motion's are.
 
-    The issue's own case at 256 steps per cycle is not here: its symmetry residual is 0.12 on
-    the Python march and 0.027 on the compiled one (periodicity 0.068), round-off amplified by
-    a wake this unresolved; whether the check refuses it is chance (docs/case-file.md, Run
-    checks)."""
+    The cases at 256 steps per cycle are not here: their symmetry residuals (the issue's 0.12
+    on the Python march and 0.027 on the compiled one; 0.18 and 0.083 with the default core
+    and release) are round-off amplified by a wake this unresolved, so whether the check
+    refuses them is chance (docs/case-file.md, Run checks)."""
     case = load_case(None, ["motion.st_te=2", *numerics])
     with pytest.raises(DivergenceError, match=r"symmetry = 0\.[12][0-9]* > 0\.1"):
         simulate(case)

@@ -11,7 +11,7 @@ import pytest
 from caudal.sweep import load_sweep
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-NOT_SWEEPS = ("robot.toml", "design_robot.toml", "design_passive.toml")
+NOT_SWEEPS = ("robot.toml", "robot_free.toml", "design_robot.toml", "design_passive.toml")
 """The example case and design files (tested in :func:`test_example_robot_and_design_parse`)."""
 SWEEPS = sorted(p.name for p in EXAMPLES.glob("*.toml")
                 if not p.name.startswith("motor_") and p.name not in NOT_SWEEPS)
@@ -47,6 +47,8 @@ def test_example_robot_and_design_parse() -> None:
     case = load_case(EXAMPLES / "robot.toml")
     assert case.robot is not None and case.robot.self_propelled and set(case.motors) == {
         "sway", "yaw"}
+    free = load_case(EXAMPLES / "robot_free.toml")
+    assert free.robot is not None and free.robot.free_swimming
     design = load_design(EXAMPLES / "design_robot.toml")
     assert len(design.variables) >= 3 and len(design.objectives) == 1 and design.constraints
     point = {v.key: 0.5 * (v.low + v.high) for v in design.variables}  # type: ignore[operator]

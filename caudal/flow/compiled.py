@@ -142,7 +142,8 @@ _SHARED_LOADED: list[bool] = []
 
 def _load_shared_kernels() -> None:
     """Load the compiled kernels the march shares with the Python march (the direct sums, the
-    merging pass) through their own dispatchers before the march's first call in a process.
+    merging pass) through their own dispatchers before the march's first call in a process (the
+    step's other pieces are inlined into each march, so that no two marches share their code).
 
     A compiled function that calls another is cached with the callee's code, and a process
     resolves the callee's symbol to whichever copy it loaded first: the callee's own or the
@@ -162,25 +163,25 @@ def _load_shared_kernels() -> None:
 # ------------------------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _z(zeta: complex, lam: float, off: float) -> complex:  # pragma: no cover - compiled
     s = zeta + off
     return s + lam**2 / s
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _dz(zeta: complex, lam: float, off: float) -> complex:  # pragma: no cover - compiled
     s = zeta + off
     return 1.0 - lam**2 / (s * s)
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _d2z(zeta: complex, lam: float, off: float) -> complex:  # pragma: no cover - compiled
     s = zeta + off
     return 2.0 * lam**2 / (s * (s * s))
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _zeta(z: complex, lam: float, off: float) -> complex:  # pragma: no cover - compiled
     root = np.sqrt(z * z - 4.0 * lam**2)
     s1 = 0.5 * (z + root)
@@ -188,7 +189,7 @@ def _zeta(z: complex, lam: float, off: float) -> complex:  # pragma: no cover - 
     return (s1 if abs(s1 - off) >= abs(s2 - off) else s2) - off
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _laurent(coef: ComplexArray, zeta: complex) -> complex:  # pragma: no cover - compiled
     """``sum_{n>=1} coef[n] zeta**-n`` (Horner in 1/zeta, as caudal.flow.body._horner)."""
     inv = 1.0 / zeta
@@ -198,7 +199,7 @@ def _laurent(coef: ComplexArray, zeta: complex) -> complex:  # pragma: no cover 
     return acc
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _motion(c: ComplexArray, h: ComplexArray, a: float, vel: complex,
             omega: float) -> ComplexArray:  # pragma: no cover - compiled
     """The body-motion potential's coefficients f_n (BodyModel.motion_coefficients)."""
@@ -212,7 +213,7 @@ def _motion(c: ComplexArray, h: ComplexArray, a: float, vel: complex,
     return f
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _weighted(f: ComplexArray, power: int) -> ComplexArray:  # pragma: no cover - compiled
     """``n f_n`` (power 1) or ``n (n + 1) f_n`` (power 2), zero at n = 0."""
     out = np.empty(f.size, np.complex128)
@@ -227,7 +228,7 @@ def _weighted(f: ComplexArray, power: int) -> ComplexArray:  # pragma: no cover 
 # ------------------------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _locate(z: ComplexArray, n: int, origin: complex, rot: complex, lam: float, off: float,
             a: float, zeta: ComplexArray, z_body: ComplexArray,
             write_back: bool) -> int:  # pragma: no cover - compiled
@@ -253,7 +254,7 @@ def _locate(z: ComplexArray, n: int, origin: complex, rot: complex, lam: float, 
     return hits
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _velocity(zeta: ComplexArray, gamma: FloatArray, n: int, c: ComplexArray, h: ComplexArray,
               a: float, lam: float, off: float, delta: float, rot: complex, vel: complex,
               omega: float, out: ComplexArray) -> bool:  # pragma: no cover - compiled
@@ -272,7 +273,7 @@ def _velocity(zeta: ComplexArray, gamma: FloatArray, n: int, c: ComplexArray, h:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _point_sum(t: complex, zeta: ComplexArray, gamma: FloatArray, n: int, a: float,
                order: int) -> complex:  # pragma: no cover - compiled
     """kernels.point_sums_at at one target (order 1, or 2 for the derivative)."""
@@ -287,7 +288,7 @@ def _point_sum(t: complex, zeta: ComplexArray, gamma: FloatArray, n: int, a: flo
     return acc if order == 1 else -acc
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _impulse(zeta: ComplexArray, gamma: FloatArray, z_body: ComplexArray, n: int,
              h: ComplexArray, a: float, rho: float, added: FloatArray, rot: complex,
              vel: complex, omega: float, pivot_x: float) -> tuple[complex, float]:
@@ -309,7 +310,7 @@ def _impulse(zeta: ComplexArray, gamma: FloatArray, z_body: ComplexArray, n: int
     return p, l_origin + ls + (arm.conjugate() * p).imag
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _circle_dw(point: complex, f1: ComplexArray, zeta: ComplexArray, gamma: FloatArray,
                n: int, a: float) -> complex:  # pragma: no cover - compiled
     """leading_edge.circle_dw with the weighted motion coefficients ``f1`` (n f_n)."""
@@ -319,7 +320,7 @@ def _circle_dw(point: complex, f1: ComplexArray, zeta: ComplexArray, gamma: Floa
     return dw
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _one_impulse(zeta: complex, gamma: float, z_body: complex, h: ComplexArray, a: float,
                  rho: float) -> tuple[complex, float]:  # pragma: no cover - compiled
     """One vortex's share of march.impulse, body axes: linear [N s/m], angular about the
@@ -329,7 +330,7 @@ def _one_impulse(zeta: complex, gamma: float, z_body: complex, h: ComplexArray, 
     return p, -0.5 * rho * gamma * (abs(z_body) ** 2 - hk)
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _merge_jump(z: ComplexArray, gamma: FloatArray, n: int, pivot: complex, dmin: float,
                 limit: float, origin: complex, rot: complex, lam: float, off: float, a: float,
                 h: ComplexArray, rho: float) -> tuple[int, int, complex, float]:
@@ -363,7 +364,7 @@ def _merge_jump(z: ComplexArray, gamma: FloatArray, n: int, pivot: complex, dmin
     return ox.size, merged, jump_p, jump_l
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _pushed(zeta: complex, a: float) -> complex:  # pragma: no cover - compiled
     """march.push_out of one circle-plane position."""
     r = abs(zeta)
@@ -464,7 +465,7 @@ def _march(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, ints: IntArra
     ints[3] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _merge_step(z: ComplexArray, gamma: FloatArray, ints: IntArray, reals: FloatArray,
                 h: ComplexArray, a: float, lam: float, off: float, rho: float, origin: complex,
                 rot: complex, pivot: complex, pivot_x: float, dmin: float,
@@ -485,7 +486,7 @@ def _merge_step(z: ComplexArray, gamma: FloatArray, ints: IntArray, reals: Float
     reals[3] += jump_l + (pivot.conjugate() * jump_p).imag
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _finite(z: ComplexArray, n: int, p: complex, lp: float,
             slip: float) -> bool:  # pragma: no cover - compiled
     for k in range(n):

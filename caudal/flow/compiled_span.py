@@ -118,7 +118,7 @@ def march_span(state: SpanState, strips: tuple[FloatArray, ComplexArray, Complex
     return int(state.status[0])
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _extrapolate(history: FloatArray, i: int) -> FloatArray:  # pragma: no cover - compiled
     """lifting_line._extrapolate: values at step i from steps i-3 .. i-1."""
     if i >= 3:
@@ -177,7 +177,7 @@ def _march_span(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, ints: In
     status[0] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _advance_strip(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray,
                    z_body: ComplexArray, ints: IntArray, s: FloatArray, c: ComplexArray,
                    h: ComplexArray, origin: ComplexArray, rotation: ComplexArray,
@@ -210,7 +210,7 @@ def _advance_strip(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray,
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _geometry(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, z_body: ComplexArray,
               n: int, slip: float, s: FloatArray, h: ComplexArray, origin: complex,
               rot: complex, vel: complex, om: float, new: ComplexArray,
@@ -245,7 +245,7 @@ def _geometry(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, z_body: Co
     geo[2], geo[3] = l_wake, -0.5 * rho * (abs(z_new) ** 2 - h_new)
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _bound_affine(gamma: FloatArray, n: int, basis: ComplexArray, geo: FloatArray,
                   s: FloatArray, rot: complex, vel: complex,
                   om: float) -> tuple[float, float]:  # pragma: no cover - compiled
@@ -263,7 +263,7 @@ def _bound_affine(gamma: FloatArray, n: int, basis: ComplexArray, geo: FloatArra
     return -(old + g0), -g1
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _solve_onset(q: FloatArray, circ: FloatArray, cd: FloatArray,
                  i: int) -> FloatArray:  # pragma: no cover - compiled
     """The strips' onset velocities: ``(I - Q_0 d) w = sum_{L>=1} Q_L Gamma(i - L) + Q_0 c``."""
@@ -285,7 +285,7 @@ def _solve_onset(q: FloatArray, circ: FloatArray, cd: FloatArray,
     return np.asarray(np.linalg.solve(matrix, rhs), dtype=np.float64)
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def _commit(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, z_body: ComplexArray,
             ints: IntArray, reals: FloatArray, p_hist: ComplexArray, l_hist: FloatArray,
             shed: FloatArray, suction: FloatArray, s: FloatArray, c: ComplexArray,
