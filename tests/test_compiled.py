@@ -195,3 +195,25 @@ def test_compiled_strips_equal_the_python_strips(fin: dict[str, object]) -> None
     for a, b in zip(py.strips, fast.strips, strict=True):
         assert (a.n_vortices, a.merged, a.body_hits) == (b.n_vortices, b.merged, b.body_hits)
         assert np.allclose(a.lesp, b.lesp, rtol=0, atol=1e-9 * float(np.max(np.abs(a.lesp))))
+
+
+def test_the_laurent_series_and_the_map_equal_their_numpy_twins() -> None:
+    """compiled._laurent against caudal.flow.body.laurent_eval, and the compiled Joukowski map
+    and its inverse against caudal.flow.geometry.JoukowskiMap."""
+    from caudal.flow.body import laurent_eval
+
+    foil = _foil()
+    cmap = foil.cmap
+    rng = np.random.default_rng(11)
+    zeta = foil.body.radius * (1.0 + rng.uniform(0.0, 3.0, 30)) * np.exp(
+        1j * rng.uniform(0.0, 2 * np.pi, 30))
+    want = laurent_eval(foil.body.h, zeta)
+    got = np.array([compiled._laurent(foil.body.h, complex(q)) for q in zeta])
+    assert np.allclose(got, want, rtol=1e-14, atol=0)
+    z = cmap.z(zeta)
+    assert np.allclose([compiled._z(complex(q), cmap.lam, cmap.offset) for q in zeta], z,
+                       rtol=1e-14, atol=0)
+    assert np.allclose([compiled._zeta(complex(q), cmap.lam, cmap.offset) for q in z],
+                       cmap.zeta(z), rtol=1e-13, atol=0)
+    assert np.allclose([compiled._dz(complex(q), cmap.lam, cmap.offset) for q in zeta],
+                       cmap.dz(zeta), rtol=1e-13, atol=1e-15)

@@ -27,7 +27,6 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from caudal.flow.body import _horner
 from caudal.flow.geometry import JoukowskiMap
 from caudal.flow.kernels import TREE_CROSSOVER, _direct
 from caudal.flow.march import FlowSettings, Foil
@@ -92,8 +91,12 @@ def new_state(n_steps: int, speed: float) -> MarchState:
 
 def body_arrays(foil: Foil, settings: FlowSettings) -> tuple[FloatArray, ComplexArray,
                                                             ComplexArray, FloatArray]:
-    """The foil and settings as the compiled march takes them: scalars (see :func:`_unpack`),
-    the Laurent coefficients c_n and h_n, and the added-impulse matrix per unit density."""
+    """The foil and settings as the compiled march takes them: the scalars (Joukowski lambda
+    and offset, circle radius, pivot x [m]; time step [s]; core radius [m]; release fraction;
+    speed [m/s]; density [kg/m^3]; body release rule, merging on, merging's least distance [m]
+    and velocity limit [m/s], wake_method "auto", the tree's crossover: the order ``_march``
+    reads them in), the Laurent coefficients c_n and h_n, and the added-impulse matrix per unit
+    density."""
     cmap = foil.cmap
     assert isinstance(cmap, JoukowskiMap)
     merge = settings.merge
@@ -495,5 +498,3 @@ def _finite(z: ComplexArray, n: int, p: complex, lp: float,
     return bool(np.isfinite(p.real) and np.isfinite(p.imag) and np.isfinite(lp)
                 and np.isfinite(slip))
 
-
-_ = _horner  # the body's Horner rule is the twin of _laurent (tests/test_compiled.py)
