@@ -28,7 +28,7 @@ from caudal.config.load import load_case
 from caudal.config.motors import MOTOR_KEYS
 from caudal.config.robot import ROBOT_KEYS
 from caudal.config.schema import SCHEMA
-from caudal.errors import CaudalError
+from caudal.errors import CaseError, CaudalError
 from caudal.simulation import simulate
 
 FUZZ = settings(max_examples=60, deadline=None,
@@ -462,3 +462,45 @@ def test_fuzzed_robot_runs_report_a_meaningful_battery_table(values) -> None:
     for name in ("range", "thrust_per_power"):
         if name in battery:
             assert summary["thrust"] > 0 and battery["power"] > 0, (name, summary["thrust"])
+
+
+@settings(max_examples=6, deadline=None)
+@given(fin=st.fixed_dictionaries({
+    "foil.span": st.floats(0.05, 1.0),
+    "foil.planform": st.sampled_from(["rectangular", "elliptic", "tapered"]),
+    "physics.finite_span": st.sampled_from(["lifting_line", "strip"]),
+}), joint=st.sampled_from(["yaw", "sway"]), stiffness=st.sampled_from([0.3, 3.0, 30.0, 300.0]),
+    damping=st.floats(0.0, 1.0))
+def test_fuzzed_free_joints_on_fins_succeed_or_fail_cleanly(fin, joint, stiffness,
+                                                          damping) -> None:
+    """Issue 29 (severe 2): a free joint with a span, every planform and model, the other
+    joint driven: strip theory on a fin that is not rectangular is refused in one line naming
+    the key; every other case runs (or its coupled step is refused as diverging), and a run's
+    numbers mean what they say, its whole-fin energy balance within the run check's 0.5 %."""
+    overrides = [f"{k}={v!r}" for k, v in fin.items()]
+    if fin["foil.planform"] == "tapered":
+        overrides.append("foil.taper=0.5")
+    overrides += ["numerics.cycles=3", "numerics.steps_per_cycle=32", "numerics.span_stations=1",
+                  "numerics.average_cycles=1", "motion.frequency=0.74"]
+    overrides.append("motion.h0=0.05" if joint == "yaw" else "motion.theta0_deg=10.0")
+    scale = 1.0 if joint == "yaw" else 1e3  # N m/rad per m, or N/m per m
+    overrides += [f"joints.{joint}.mode='free'",
+                  f"joints.{joint}.parallel_stiffness={stiffness * scale!r}",
+                  f"joints.{joint}.damping={damping!r}"]
+    strip_refused = fin["physics.finite_span"] == "strip" and fin["foil.planform"] != \
+        "rectangular"
+    try:
+        result = simulate(load_case(None, overrides))
+    except CaseError as exc:
+        assert strip_refused and exc.key == "physics.finite_span", exc
+        return
+    except CaudalError as exc:  # a coupled step that diverges: exit 3, one line
+        assert "\n" not in str(exc).strip()
+        return
+    assert not strip_refused
+    summary = result.summary()
+    assert math.isfinite(summary["C_T"]) and math.isfinite(summary["C_P"])
+    eff = summary["efficiency"]
+    assert eff is None or math.isnan(eff) or 0.0 <= eff <= 1.0, summary
+    balance = summary.get("free_joints", {}).get("energy_balance")
+    assert balance is None or abs(balance) <= 0.005
