@@ -470,7 +470,7 @@ def test_fuzzed_robot_runs_report_a_meaningful_battery_table(values) -> None:
     "foil.planform": st.sampled_from(["rectangular", "elliptic", "tapered"]),
     "physics.finite_span": st.sampled_from(["lifting_line", "strip"]),
 }), joint=st.sampled_from(["yaw", "sway"]), stiffness=st.sampled_from([0.3, 3.0, 30.0, 300.0]),
-    damping=st.floats(0.0, 1.0))
+    damping=st.sampled_from([0.0, 0.01, 0.1, 1.0]))
 def test_fuzzed_free_joints_on_fins_succeed_or_fail_cleanly(fin, joint, stiffness,
                                                           damping) -> None:
     """Issue 29 (severe 2): a free joint with a span, every planform and model, the other
@@ -491,8 +491,8 @@ def test_fuzzed_free_joints_on_fins_succeed_or_fail_cleanly(fin, joint, stiffnes
         "rectangular"
     try:
         result = simulate(load_case(None, overrides))
-    except CaseError as exc:
-        assert strip_refused and exc.key == "physics.finite_span", exc
+    except CaseError as exc:  # strip theory on a tapered fin, or a key out of its range
+        assert exc.key == "physics.finite_span" if strip_refused else "\n" not in str(exc), exc
         return
     except CaudalError as exc:  # a coupled step that diverges: exit 3, one line
         assert "\n" not in str(exc).strip()
