@@ -349,16 +349,31 @@ def battery_power(
     ndarray
         ``max(P_e, 0) + regeneration * min(P_e, 0)`` [W].
     """
+    return _battery_terms(velocity, acceleration, load, motor, ratio)[0]
+
+
+def _battery_terms(velocity: ArrayLike, acceleration: ArrayLike, load: ArrayLike,
+                   motor: Motor, ratio: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """:func:`battery_power` and the magnitudes ``|tau omega| + R i^2`` [W] it is summed from
+    (the scale of its round-off, :func:`_resolved`), from one evaluation of the torques."""
     v, a, g, n = (np.asarray(q, float) for q in (velocity, acceleration, load, ratio))
     omega, _, tau, _ = _torques(v, a, g, motor, n)
-    power = tau * omega + motor.resistance * (tau / motor.torque_constant) ** 2
-    return np.maximum(power, 0.0) + motor.regeneration * np.minimum(power, 0.0)
+    copper = motor.resistance * (tau / motor.torque_constant) ** 2
+    power = tau * omega + copper
+    battery = np.maximum(power, 0.0) + motor.regeneration * np.minimum(power, 0.0)
+    return battery, np.abs(tau * omega) + copper
 
 
 def battery_energies(jm: JointMotion, motor: Motor, ratios: ArrayLike) -> FloatArray:
     """Battery energy per cycle [J] for each gear ratio (vectorised; for the ratio search)."""
     ratio = np.atleast_1d(np.asarray(ratios, float))[:, None]
-    power = battery_power(jm.velocity, jm.acceleration, jm.load, motor, ratio)
+    return _cycle_energy(jm, motor, battery_power(jm.velocity, jm.acceleration, jm.load, motor,
+                                                  ratio))
+
+
+def _cycle_energy(jm: JointMotion, motor: Motor, power: FloatArray) -> FloatArray:
+    """Battery energy per cycle [J] of battery powers [W] at the cycle's nodes, per row, the
+    tuner's work included."""
     return np.asarray(power.sum(axis=1) * jm.dt + motor.span * jm.tuning_work, dtype=float)
 
 
@@ -546,10 +561,9 @@ def _resolved(jm: JointMotion, motor: Motor, ratios: FloatArray) -> FloatArray:
     energy itself) the comparison of energies is noise (an ideal, fully
     regenerating drive is indifferent to n, and its search would walk to a ratio of 1e8 where
     the energy is a rounding error of 1e15 J), so those ratios are not candidates."""
-    energies = battery_energies(jm, motor, ratios)
-    ratio = np.asarray(ratios, float)[:, None]
-    omega, _, tau, _ = _torques(jm.velocity, jm.acceleration, jm.load, motor, ratio)
-    magnitude = (np.abs(tau * omega) + motor.resistance * (tau / motor.torque_constant) ** 2)
+    ratio = np.atleast_1d(np.asarray(ratios, float))[:, None]
+    power, magnitude = _battery_terms(jm.velocity, jm.acceleration, jm.load, motor, ratio)
+    energies = _cycle_energy(jm, motor, power)
     total = magnitude.sum(axis=1) * jm.dt
     noise = RESOLVED * np.finfo(float).eps * total
     return np.where(noise <= FLAT * float(np.min(total)), energies, np.inf)
