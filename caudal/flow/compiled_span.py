@@ -138,6 +138,7 @@ def _march_span(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, ints: In
                 q: FloatArray, first: int, last: int) -> None:  # pragma: no cover - compiled
     k_strips, cap = z.shape
     z_body = np.empty((k_strips, cap), np.complex128)
+    scratch = np.empty((5, k_strips, cap), np.complex128)  # the Heun step's, per strip
     new = np.empty((k_strips, 4), np.complex128)  # zeta_new, z_new, p_wake, p_unit
     geo = np.empty((k_strips, 5))  # kutta_wake, kutta_unit, l_wake, l_unit, hits
     cd = np.empty((2, k_strips))
@@ -147,7 +148,7 @@ def _march_span(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, ints: In
             for j in range(k_strips):
                 if not _advance_strip(z[j], gamma[j], zeta[j], z_body[j], ints[j], sc[j], c[j],
                                       h[j], origin[j], rotation[j], velocity[j], yaw_rate[j],
-                                      1j * onset[i - 1, j], 1j * guess[j], i):
+                                      1j * onset[i - 1, j], 1j * guess[j], i, scratch[:, j]):
                     status[0] = 2
                     return
                 if sc[j, 10] > 0:
@@ -182,17 +183,15 @@ def _advance_strip(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray,
                    z_body: ComplexArray, ints: IntArray, s: FloatArray, c: ComplexArray,
                    h: ComplexArray, origin: ComplexArray, rotation: ComplexArray,
                    velocity: ComplexArray, yaw_rate: FloatArray, onset0: complex,
-                   onset1: complex, i: int) -> bool:  # pragma: no cover - compiled
-    """march.advance with a uniform onset flow (the poses relative to it); False when the sums
-    leave the direct sums' range."""
+                   onset1: complex, i: int,
+                   scratch: ComplexArray) -> bool:  # pragma: no cover - compiled
+    """march.advance with a uniform onset flow (the poses relative to it), in the buffers
+    ``scratch`` (5, capacity); False when the sums leave the direct sums' range."""
     lam, off, a, dt, delta = s[0], s[1], s[2], s[4], s[5]
     n = ints[0]
     if s[13] > 0 and n >= int(s[14]):
         return False
-    u0 = np.empty(n, np.complex128)
-    u1 = np.empty(n, np.complex128)
-    work = np.empty(n, np.complex128)
-    pred = np.empty(n, np.complex128)
+    u0, u1, work, pred, bodies = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
     rot0, rot1 = rotation[i - 1], rotation[i]
     ints[1] += _locate(z, n, origin[i - 1], rot0, lam, off, a, zeta, z_body, True)
     if not _velocity(zeta, gamma, n, c, h, a, lam, off, delta, rot0,
@@ -200,7 +199,6 @@ def _advance_strip(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray,
         return False
     for k in range(n):
         pred[k] = z[k] + dt * (u0[k] + onset0)
-    bodies = np.empty(n, np.complex128)
     _locate(pred, n, origin[i], rot1, lam, off, a, work, bodies, False)
     if not _velocity(work, gamma, n, c, h, a, lam, off, delta, rot1,
                      velocity[i] - onset1 / rot1, yaw_rate[i], u1):
@@ -219,8 +217,7 @@ def _geometry(z: ComplexArray, gamma: FloatArray, zeta: ComplexArray, z_body: Co
     wake's circle-plane and body positions (intruders pushed out of the copy), the release point
     and the wake's and the new vortex's shares of the Kutta condition and the impulse."""
     lam, off, a, rf, speed, rho = s[0], s[1], s[2], s[6], s[7], s[8]
-    copy = z[:n].copy()
-    geo[4] = _locate(copy, n, origin, rot, lam, off, a, zeta, z_body, False)
+    geo[4] = _locate(z, n, origin, rot, lam, off, a, zeta, z_body, False)  # z unchanged
     zte = complex(-a, 0.0)
     z_te = _z(zte, lam, off)
     if s[9] > 0:

@@ -482,14 +482,14 @@ def simulate_span(foils: Sequence[Foil], planform: Planform, span: SpanSettings,
     u_dt = first.speed * first.time_step
     q = outer_kernel(planform, span, n + 1, first.release_fraction * u_dt, u_dt,
                      *_control_geometry(planform, span))
-    strips = [_start(f, s, n) for f, s in zip(foils, settings, strict=True)]
-    watchers = list(observers or [None] * len(strips))
+    watchers = list(observers or [None] * len(foils))
     ran = None
     if (compiled_march and compiled_span.compilable(foils, settings)
             and (observe_steps is not None or not any(watchers))):
+        strips = [_start(f, s, n) for f, s in zip(foils, settings, strict=True)]
         ran = _march_compiled(strips, state, time, q, watchers, set(observe_steps or ()),
                               progress, stop)
-    if ran is None:
+    if ran is None:  # fresh strips: a compiled run handed back may have taken snapshots
         poses = [[pose_at(state, float(t), s.speed, f.pivot_x, i, s.origin)
                   for i, t in enumerate(time)] for f, s in zip(foils, settings, strict=True)]
         strips = [_start(f, s, n) for f, s in zip(foils, settings, strict=True)]
