@@ -231,16 +231,10 @@ def simulate_flow(foil: Foil, motion: Motion, settings: FlowSettings,
     if last < n and progress is not None:
         progress(1.0)
     k = slice(0, last + 1)
-    time = time[k]
-    fx, fy, m = loads_from_impulse(time, p_hist[k], l_hist[k], pivot_vel[k])
-    arm = foil.pivot_x - float(np.real(foil.cmap.z(np.array([foil.cmap.zeta_trailing_edge]))[0]))
-    h, th = state.heave[k], state.pitch[k]
-    return FlowResult(time, h, state.heave_velocity[k], state.heave_acceleration[k],
-                      th, state.pitch_velocity[k], state.pitch_acceleration[k], fx, fy, m,
-                      h - arm * np.sin(th), p_hist[k], l_hist[k], shed[k],
-                      tuple(snaps), wake.hits, int(wake.gamma.size), wake.merged, suction[k],
-                      *((leading[k], absorbed[k]) if settings.leading_edge is not None
-                        else (None, None)))
+    return _record(foil, state, time, pivot_vel, (p_hist, l_hist, shed, suction), k,
+                   tuple(snaps), (wake.hits, int(wake.gamma.size), wake.merged),
+                   (leading[k], absorbed[k]) if settings.leading_edge is not None
+                   else (None, None))
 
 
 def _simulate_compiled(foil: Foil, motion: Motion, settings: FlowSettings,
@@ -292,19 +286,32 @@ def _simulate_compiled(foil: Foil, motion: Motion, settings: FlowSettings,
             progress(i / n if n else 1.0)
     if last < n and progress is not None:
         progress(1.0)
-    return _result(foil, state, time[:last + 1], poses[5], march, tuple(snaps), last)
+    return _result(foil, state, time, poses[5], march, tuple(snaps), last)
 
 
 def _result(foil: Foil, state: MotionState, time: FloatArray, pivot_vel: ComplexArray,
             march: compiled.MarchState, snaps: tuple[WakeSnapshot, ...], last: int) -> FlowResult:
     """The :class:`FlowResult` of the compiled march's first ``last + 1`` steps."""
-    k = slice(0, last + 1)
-    p_hist, l_hist = march.impulse[k].copy(), march.angular_impulse[k].copy()
+    histories = (march.impulse, march.angular_impulse, march.shed, march.suction)
+    return _record(foil, state, time, pivot_vel, histories, slice(0, last + 1), snaps,
+                   (int(march.ints[1]), march.count, int(march.ints[2])), (None, None))
+
+
+def _record(foil: Foil, state: MotionState, time: FloatArray, pivot_vel: ComplexArray,
+            histories: tuple[ComplexArray, FloatArray, FloatArray, FloatArray], k: slice,
+            snaps: tuple[WakeSnapshot, ...], counts: tuple[int, int, int],
+            edges: tuple[FloatArray | None, FloatArray | None]) -> FlowResult:
+    """A march's :class:`FlowResult` over the steps ``k``: the motion, the loads from the
+    impulse histories (impulse, angular impulse, shed circulation, LESP), the trailing edge's
+    lateral position, the snapshots, the wake's counts (push-outs, vortices, merged) and the
+    leading edge's shed and absorbed circulation (None without leading-edge shedding)."""
+    p_hist = np.array(histories[0][k], dtype=np.complex128)
+    l_hist, shed, suction = (np.array(h[k], dtype=np.float64) for h in histories[1:])
+    time = time[k]
     fx, fy, m = loads_from_impulse(time, p_hist, l_hist, pivot_vel[k])
     arm = foil.pivot_x - float(np.real(foil.cmap.z(np.array([foil.cmap.zeta_trailing_edge]))[0]))
     h, th = state.heave[k], state.pitch[k]
     return FlowResult(time, h, state.heave_velocity[k], state.heave_acceleration[k],
                       th, state.pitch_velocity[k], state.pitch_acceleration[k], fx, fy, m,
-                      h - arm * np.sin(th), p_hist, l_hist, march.shed[k].copy(), snaps,
-                      int(march.ints[1]), march.count, int(march.ints[2]),
-                      march.suction[k].copy(), None, None)
+                      h - arm * np.sin(th), p_hist, l_hist, shed, snaps, *counts, suction,
+                      *edges)
