@@ -33,21 +33,30 @@ and matches the closed form to 1e-8; H. J. A. Bird and K. Ramesh, Theor. Comput.
 from the figures) differ from this implementation of his equations at high frequency (about 15
 % in amplitude at ``w s / U = 2`` for AR 4), as Bird's own re-implementation also finds; the
 reason is not known (docs/theory.md, section 10).
+
+The 2-D theory is in :mod:`caudal.flow.theodorsen`, Sclavounos' kernel in
+:mod:`caudal.flow.sclavounos`; both are re-exported here.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import special
+
+from caudal.flow.sclavounos import _kernel_remainder, _leggauss, sclavounos_kernel, sclavounos_p
+from caudal.flow.theodorsen import (
+    Oscillation,
+    _pitch_cl,
+    circulation_ratio,
+    theodorsen,
+    theodorsen_lift,
+)
 
 Shape = Literal["rectangular", "elliptic", "tapered"]
 """Planform shapes (:data:`caudal.flow.planform.PLANFORMS`)."""
-Oscillation = Literal["heave", "pitch"]
 AddedMass = Literal["strip", "corrected"]
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -226,181 +235,6 @@ def glauert_lift_slope(
         n=n,
         coefficients=coeffs,
     )
-
-
-# --------------------------------------------------------------------------------------------
-# 2-D unsteady thin-aerofoil theory (Theodorsen)
-# --------------------------------------------------------------------------------------------
-
-
-def theodorsen(k: ArrayLike) -> ComplexArray:
-    """Theodorsen's function ``C(k) = H1(k) / (H1(k) + i H0(k))``, Hankel functions of 2nd kind.
-
-    Parameters
-    ----------
-    k : array_like
-        Semichord reduced frequency ``w b / U`` (dimensionless, > 0).
-
-    Returns
-    -------
-    ndarray of complex
-        ``C(k)`` (dimensionless), for the ``exp(i w t)`` convention.
-    """
-    kk = np.asarray(k, dtype=float)
-    h0 = special.hankel2(0, kk)
-    h1 = special.hankel2(1, kk)
-    return np.asarray(h1 / (h1 + 1j * h0), dtype=complex)
-
-
-def circulation_ratio(k: ArrayLike) -> ComplexArray:
-    """Ratio of the total bound circulation to the quasi-steady circulation of a 2-D plate.
-
-    ``B(k) = 2 i exp(-i k) / (pi k [H1(k) + i H0(k)])`` (Hankel functions of the 2nd kind),
-    from the Kutta condition with the wake ``gamma_w ~ exp(-i k x / b)`` (Theodorsen, von
-    Karman and Sears). ``Gamma_b = B(k) Gamma_qs``, ``Gamma_qs = 2 pi b U alpha_3/4``;
-    ``B -> 1`` as ``k -> 0``.
-
-    Parameters
-    ----------
-    k : array_like
-        Semichord reduced frequency ``w b / U`` (dimensionless, > 0).
-
-    Returns
-    -------
-    ndarray of complex
-        ``B(k)`` (dimensionless).
-    """
-    kk = np.asarray(k, dtype=float)
-    den = np.pi * kk * (special.hankel2(1, kk) + 1j * special.hankel2(0, kk))
-    return np.asarray(2j * np.exp(-1j * kk) / den, dtype=complex)
-
-
-def _heave_cl(k: ArrayLike) -> ComplexArray:
-    """2-D lift coefficient per unit ``h0 / b``, heave up: ``pi k^2 - 2 pi i k C(k)``."""
-    kk = np.asarray(k, dtype=float)
-    return np.asarray(np.pi * kk**2 - 2j * np.pi * kk * theodorsen(kk), dtype=complex)
-
-
-def _pitch_cl(k: ArrayLike, a: float) -> ComplexArray:
-    """2-D lift coefficient per radian of a plate pitching about ``x = a b`` from mid-chord.
-
-    ``pi (i k + a k^2) + 2 pi C(k) [1 + i k (1/2 - a)]`` (nose up positive).
-    """
-    kk = np.asarray(k, dtype=float)
-    circ = 2.0 * np.pi * theodorsen(kk) * (1.0 + 1j * kk * (0.5 - a))
-    return np.asarray(np.pi * (1j * kk + a * kk**2) + circ, dtype=complex)
-
-
-def theodorsen_lift(k: ArrayLike, motion: Oscillation, pitch_axis: float = 0.25) -> ComplexArray:
-    """Theodorsen's 2-D lift coefficient of a flat plate in harmonic heave or pitch.
-
-    Parameters
-    ----------
-    k : array_like
-        Semichord reduced frequency ``w b / U`` (dimensionless, > 0).
-    motion : {"heave", "pitch"}
-        ``"heave"`` returns ``C_l / (h0 / b)``; ``"pitch"`` returns ``C_l / alpha0`` (1/rad).
-    pitch_axis : float
-        Pitch axis ``x_p / c`` from the leading edge (dimensionless).
-
-    Returns
-    -------
-    ndarray of complex
-        Lift coefficient amplitude, ``C_l = L' / (rho U^2 b)``.
-    """
-    if motion == "heave":
-        return _heave_cl(k)
-    if motion == "pitch":
-        return _pitch_cl(k, 2.0 * pitch_axis - 1.0)
-    raise ValueError(f"unknown motion {motion!r}")
-
-
-# --------------------------------------------------------------------------------------------
-# Sclavounos' kernel
-# --------------------------------------------------------------------------------------------
-
-
-@lru_cache(maxsize=16)
-def _leggauss(order: int) -> tuple[FloatArray, FloatArray]:
-    """Gauss-Legendre nodes and weights on ``[-1, 1]`` (cached)."""
-    x, w = np.polynomial.legendre.leggauss(order)
-    return np.asarray(x, dtype=float), np.asarray(w, dtype=float)
-
-
-def _gauss_panels(edges: FloatArray, order: int) -> tuple[FloatArray, FloatArray]:
-    """Composite Gauss-Legendre nodes and weights on the panels between ``edges``."""
-    x, w = _leggauss(order)
-    lo, hi = edges[:-1, None], edges[1:, None]
-    nodes = 0.5 * (hi - lo) * x[None, :] + 0.5 * (hi + lo)
-    weights = 0.5 * (hi - lo) * w[None, :]
-    return nodes.ravel(), weights.ravel()
-
-
-_PSI_NODES, _PSI_WEIGHTS = _gauss_panels(np.array([0, 0.25, 0.5, 1, 2, 4, 8, 16, 32, 48.0]), 24)
-_PHI_NODES, _PHI_WEIGHTS = _gauss_panels(
-    np.array([0, 1e-3, 4e-3, 0.015, 0.05, 0.15, 0.4, 0.9, np.pi / 2]), 24
-)
-
-
-def sclavounos_p(u: ArrayLike) -> ComplexArray:
-    """Sclavounos' function ``P(u)`` (1987, eq. 3.21), ``u >= 0``.
-
-    ``P(u) = int_1^inf exp(-u t) (sqrt(t^2 - 1) - t) / t dt
-    + i int_0^1 exp(-u t) (sqrt(1 - t^2) - 1) / t dt``,
-    evaluated with ``t = cosh(psi)`` and ``t = sin(phi)``, which make both integrands smooth:
-    ``-int_0^inf exp(-u cosh psi - psi) tanh(psi) dpsi`` and
-    ``-int_0^{pi/2} exp(-u sin phi) tan(phi/2) cos(phi) dphi``.
-
-    Parameters
-    ----------
-    u : array_like
-        ``nu |y|`` with ``nu = w / U`` (dimensionless, >= 0).
-
-    Returns
-    -------
-    ndarray of complex
-        ``P(u)`` (dimensionless); ``P(0) = 1 - pi/2 + i (ln 2 - 1)``.
-    """
-    uu = np.asarray(u, dtype=float)[..., None]
-    psi, phi = _PSI_NODES, _PHI_NODES
-    real = -np.exp(-uu * np.cosh(psi) - psi) * np.tanh(psi) @ _PSI_WEIGHTS
-    imag = -np.exp(-uu * np.sin(phi)) * (np.tan(0.5 * phi) * np.cos(phi)) @ _PHI_WEIGHTS
-    return np.asarray(real + 1j * imag, dtype=complex)
-
-
-def sclavounos_kernel(y: ArrayLike, nu: float) -> ComplexArray:
-    """Downwash kernel of the oscillating lifting line, 3-D wake minus its 2-D inner limit.
-
-    ``K(y) = sgn(y) [exp(-nu |y|) / |y| - i nu E1(nu |y|) + nu P(nu |y|)]``, which is twice the
-    kernel ``K`` printed by Sclavounos (1987, section 3); the downwash (positive down) at the
-    lifting line is ``w(y) = 1 / (4 pi) int Gamma'(eta) K(y - eta) d eta`` and reduces to
-    Prandtl's ``1 / (y - eta)`` as ``nu -> 0``.
-
-    Parameters
-    ----------
-    y : array_like
-        Spanwise separation ``y - eta`` (length, same unit as ``1 / nu``; nonzero).
-    nu : float
-        ``w / U`` (1/length, > 0).
-
-    Returns
-    -------
-    ndarray of complex
-        ``K`` (1/length).
-    """
-    yy = np.asarray(y, dtype=float)
-    u = nu * np.abs(yy)
-    inner = np.exp(-u) / np.abs(yy) - 1j * nu * special.exp1(u) + nu * sclavounos_p(u)
-    return np.asarray(np.sign(yy) * inner, dtype=complex)
-
-
-def _kernel_remainder(y: FloatArray, nu: float) -> ComplexArray:
-    """``K(y) - 1 / y``: bounded but for an odd ``log|y|`` term (1/length); 0 at ``y = 0``."""
-    a = np.abs(y)
-    safe = np.where(a > 0.0, a, 1.0)
-    u = nu * safe
-    inner = np.expm1(-u) / safe - 1j * nu * special.exp1(u) + nu * sclavounos_p(u)
-    return np.asarray(np.where(a > 0.0, np.sign(y) * inner, 0.0), dtype=complex)
 
 
 # --------------------------------------------------------------------------------------------

@@ -25,8 +25,9 @@ from caudal.config.paper import PAPER_CASE, paper_case
 from caudal.config.parse import case_from_dict
 from caudal.drive.harmonics import cycle_window
 from caudal.flow.kinematics import HarmonicMotion
-from caudal.flow.linear_span import Oscillation, Shape, glauert_lift_slope, ullt_lift
+from caudal.flow.linear_span import Shape, glauert_lift_slope, ullt_lift
 from caudal.flow.planform import Planform
+from caudal.flow.theodorsen import Oscillation
 from caudal.simulation import HarmonicMetrics, simulate
 from caudal.simulation.build import build_foil
 
