@@ -45,8 +45,6 @@ from caudal.flow.coupled import (
 from caudal.flow.kinematics import MotionState, Pose, relative_pose
 from caudal.flow.lifting_line import (
     SpanResult,
-    SpanSettings,
-    Stations,
     _assemble,
     _commit,
     _control_geometry,
@@ -54,8 +52,6 @@ from caudal.flow.lifting_line import (
     _start,
     _Strip,
     bound_affine,
-    outer_kernel,
-    stations,
 )
 from caudal.flow.march import (
     FlowSettings,
@@ -67,6 +63,7 @@ from caudal.flow.march import (
     shed_strength,
     step_geometry,
 )
+from caudal.flow.outer_wake import SpanSettings, Stations, outer_kernel, stations
 from caudal.flow.planform import Planform
 from caudal.flow.solver import Observer
 

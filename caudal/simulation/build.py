@@ -18,9 +18,9 @@ from caudal.flow.drag import FRICTION_LAW_RANGE, DragLoads, profile_drag
 from caudal.flow.geometry import joukowski_foil, leading_edge_x
 from caudal.flow.kinematics import HarmonicMotion, Motion
 from caudal.flow.leading_edge import LeadingEdgeSettings
-from caudal.flow.lifting_line import SpanSettings, stations
 from caudal.flow.march import FlowSettings, Foil
 from caudal.flow.naca import naca_foil
+from caudal.flow.outer_wake import SpanSettings, stations
 from caudal.flow.periodic import PeriodicStop
 from caudal.flow.planform import Planform
 from caudal.flow.solver import FlowResult
