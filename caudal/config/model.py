@@ -16,7 +16,7 @@ import tomli_w
 from caudal.config.joints import JointSpec
 from caudal.config.motors import motor_to_dict
 from caudal.config.robot import Robot, robot_to_dict
-from caudal.drive.motor import Motor
+from caudal.drive.motor.model import Motor
 from caudal.flow.kinematics import HarmonicMotion, ImpulsiveStart
 from caudal.flow.planform import Planform
 

@@ -17,7 +17,7 @@ from typing import Any
 
 from caudal.config.keys import Key, coerce, interval, show, typename
 from caudal.config.tomlfile import read_toml
-from caudal.drive.motor import Motor
+from caudal.drive.motor.model import Motor
 from caudal.errors import CaseError
 
 __all__ = ["MOTOR_KEYS", "REQUIRED", "JOINTS", "lookup_motor_key", "motor_from_dict",

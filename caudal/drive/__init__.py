@@ -24,7 +24,8 @@ from caudal.drive.compliance import (
     first_harmonic_power,
 )
 from caudal.drive.data import detect_cycles, read_joint_columns, read_joint_csv, validate_joint_data
-from caudal.drive.design import SCHEMES, SERIES_SCHEMES, JointDesign, design_joint, format_design
+from caudal.drive.design import design_joint
+from caudal.drive.design_text import format_design
 from caudal.drive.energy import (
     SchemeEnergy,
     foil_work,
@@ -44,15 +45,10 @@ from caudal.drive.inertia import (
     inertial_loads,
     inertial_loads_from_centre_of_mass,
 )
-from caudal.drive.motor import (
-    ElectricalEnergy,
-    JointMotion,
-    Motor,
-    battery_energies,
-    electrical_energy,
-    joint_motion,
-    optimal_gear_ratio,
-)
+from caudal.drive.joint_design import JointDesign
+from caudal.drive.motor.battery import ElectricalEnergy, electrical_energy
+from caudal.drive.motor.gearbox import optimal_gear_ratio
+from caudal.drive.motor.model import JointMotion, Motor, battery_energies, joint_motion
 from caudal.drive.optimal import OptimalSchedule, optimal_schedule
 from caudal.drive.parallel import (
     SeriesParallel,
@@ -62,7 +58,7 @@ from caudal.drive.parallel import (
     least_squares_stiffness,
     optimal_stiffness_schedule,
 )
-from caudal.drive.schemes import BestDrive, ParallelDesign
+from caudal.drive.schemes import SCHEMES, SERIES_SCHEMES, BestDrive, ParallelDesign
 from caudal.drive.search import ElectricalDesign
 from caudal.drive.variable import LawResult, deflection_bounds, variable_compliance_law
 

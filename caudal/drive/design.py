@@ -4,252 +4,51 @@
 cycles (from a caudal simulation, a measurement or CFD), and returns a frozen
 :class:`JointDesign`; :func:`format_design` renders it for the command line. The energy
 accounting is described in ``docs/energy.md``.
+
+:class:`JointDesign` is defined in :mod:`caudal.drive.joint_design` and :func:`format_design`
+in :mod:`caudal.drive.design_text`; both are re-exported here.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from caudal.drive.compliance import (
-    FirstHarmonicPower,
     best_constant_compliance,
     direct_p3_compliance,
     first_harmonic_power,
 )
 from caudal.drive.data import check_period, detect_cycles, fold_to_cycle, validate_joint_data
+from caudal.drive.design_text import format_design
 from caudal.drive.energy import (
     TUNING_COSTS,
-    SchemeEnergy,
     foil_work,
     savable_fraction,
     scheme_energy,
 )
 from caudal.drive.harmonics import Harmonics, cycle_window, fourier_harmonics
-from caudal.drive.motor import GEAR_RATIO_LIMITS, Motor, carrying, exceeded_text
-from caudal.drive.motor import battery_power as motor_battery_power
+from caudal.drive.joint_design import UNITS, WHOLE_FIN_UNITS, JointDesign
+from caudal.drive.motor.model import Motor, carrying
 from caudal.drive.optimal import OptimalSchedule, optimal_schedule
 from caudal.drive.schemes import (
     MIN_SAVING,
     PARALLEL_SCHEMES,
     SCHEMES,
     SERIES_SCHEMES,
-    BestDrive,
-    ParallelDesign,
     best_drive,
     electrical_schemes,
     parallel_schemes,
-    saving_text,
 )
-from caudal.drive.search import CycleGrid, ElectricalDesign
+from caudal.drive.search import CycleGrid
 from caudal.drive.variable import LawResult, variable_compliance_law
 from caudal.errors import InputError
 
 FloatArray = NDArray[np.float64]
-UNITS = {
-    "lateral": {"x": "m", "f": "N/m", "c": "m/(N/m)", "k": "N/m per m", "n": "rad/m",
-                "w": "J/m"},
-    "rotational": {"x": "rad", "f": "N m/m", "c": "rad/(N m/m)", "k": "N m/rad per m",
-                   "n": "-", "w": "J/m"},
-}
-"""Units of a design per metre of span (caudal's 2-D loads): displacement, load, compliance,
-stiffness, gear ratio and work per cycle."""
-WHOLE_FIN_UNITS = {
-    "lateral": {"x": "m", "f": "N", "c": "m/N", "k": "N/m", "n": "rad/m", "w": "J"},
-    "rotational": {"x": "rad", "f": "N m", "c": "rad/(N m)", "k": "N m/rad", "n": "-",
-                   "w": "J"},
-}
-"""Units of a design on a whole fin's load (``design_joint(..., whole_fin=True)``)."""
 __all__ = ["SCHEMES", "SERIES_SCHEMES", "JointDesign", "design_joint", "format_design"]
-
-
-@dataclass(frozen=True, eq=False)
-class JointDesign:
-    """Compliance design of one joint; all works per cycle per unit span [J/m], or the whole
-    fin's [J] when its load is the whole fin's (:attr:`whole_fin`).
-
-    Made by :func:`design_joint`; ``design.scheme(name)`` gives the mechanical energies of one
-    scheme, ``design.electrical[name]`` its battery energy (with a motor), ``design.best`` the
-    recommended drive and ``design.to_dict()`` the ``caudal spring --json`` table.
-
-    Attributes
-    ----------
-    dof : {"lateral", "rotational"}
-        Joint: displacement in m or rad, load in N/m or N m/m, compliance in m/(N/m) or
-        rad/(N m/m).
-    period : float
-        Period T [s]; ``cycles`` whole cycles were phase-averaged.
-    cycles : int
-        Number of cycles analysed.
-    compliance_opt : float
-        First-harmonic optimum C_op (Eq. 36), possibly negative.
-    feasible : bool
-        ``compliance_min <= compliance_opt <= compliance_max``.
-    compliance_direct : float
-        Minimiser of the 2w amplitude of the full-signal actuator power (cross-check of Eq. 36).
-    compliance_constant : float
-        Best constant spring within the bounds (least positive actuator work), used by
-        ``constant``; equals C_op for a feasible single-harmonic load.
-    compliance_min, compliance_max : float
-        Compliance bounds (``compliance_max`` may be inf).
-    tuning_cost : {"free", "stored_energy"}
-        Cost model of the compliance-tuning mechanism.
-    first_harmonic : FirstHarmonicPower
-        Eqs. 30-32 coefficients; ``first_harmonic.mean`` is P0 [W/m].
-    power_oscillation, power_phase : float
-        P3 [W/m] and phi_al [rad] at C_op (Eqs. 33-34).
-    savable_fraction : float
-        Paper's savable energy of the rigid drive, ``2|W-| / (W+ + |W-|)`` (Fig. 4) [-].
-    foil_work : float
-        Work done on the foil per cycle [J/m] (= rigid net work).
-    rigid, constant, variable, optimal : SchemeEnergy
-        Energies and cycle signals of each scheme.
-    law : LawResult
-        Diagnostics of the paper's law: bounds hit, negative compliance asked, P_sl (Eq. 40).
-    time : ndarray, shape (n+1,)
-        Closed cycle grid [s]; ``time_mid`` (n,) holds the interval midpoints where the
-        powers of each scheme are given.
-    time_mid : ndarray, shape (n,)
-        Interval midpoints [s].
-    displacement, load : ndarray, shape (n+1,)
-        Phase-averaged displacement and actuator load on the grid.
-    displacement_harmonics, load_harmonics : Harmonics
-        Harmonic content over the analysed cycles, phases relative to the displacement's
-        fundamental (time origin at its maximum).
-    springs : ParallelDesign
-        The parallel and series-parallel schemes (:mod:`caudal.drive.schemes`).
-    motor : Motor or None
-        The joint's motor, gearbox and span, when given.
-    electrical : dict of ElectricalDesign or None
-        Battery energy of every scheme (None without a motor).
-    best : BestDrive
-        The cheapest scheme, by battery energy with a motor, else by charged mechanical cost.
-    whole_fin : bool
-        The load is the whole fin's [N or N m] (a fin's run): every work is then the whole
-        fin's [J], every compliance in m/N or rad/(N m), every stiffness in N/m or N m/rad,
-        and the motor carries the load as it is (:attr:`drive_motor`). False: caudal's 2-D
-        load per metre of span, which the motor's span multiplies.
-    """
-
-    dof: str
-    period: float
-    cycles: int
-    compliance_opt: float
-    feasible: bool
-    compliance_direct: float
-    compliance_constant: float
-    compliance_min: float
-    compliance_max: float
-    tuning_cost: str
-    first_harmonic: FirstHarmonicPower
-    power_oscillation: float
-    power_phase: float
-    savable_fraction: float
-    foil_work: float
-    rigid: SchemeEnergy
-    constant: SchemeEnergy
-    variable: SchemeEnergy
-    optimal: SchemeEnergy
-    law: LawResult
-    time: FloatArray
-    time_mid: FloatArray
-    displacement: FloatArray
-    load: FloatArray
-    displacement_harmonics: Harmonics
-    load_harmonics: Harmonics
-    springs: ParallelDesign
-    motor: Motor | None
-    electrical: dict[str, ElectricalDesign] | None
-    best: BestDrive
-    whole_fin: bool = False
-
-    @property
-    def units(self) -> dict[str, str]:
-        """Units of this design's displacement ``x``, load ``f``, compliance ``c``, stiffness
-        ``k``, gear ratio ``n`` and work per cycle ``w``."""
-        return (WHOLE_FIN_UNITS if self.whole_fin else UNITS)[self.dof]
-
-    @property
-    def drive_motor(self) -> Motor | None:
-        """The motor as it carries this design's load (None without one): itself for a load
-        per metre of span, which its span multiplies; for a whole fin's load
-        (:attr:`whole_fin`), one that carries the load as it is (:func:`carrying`)."""
-        return None if self.motor is None else carrying(self.motor, self.whole_fin)
-
-    def scheme(self, name: str) -> SchemeEnergy:
-        """The scheme called ``name`` (one of :data:`SCHEMES`)."""
-        if name not in SCHEMES:
-            raise KeyError(name)
-        if name not in SERIES_SCHEMES:
-            return self.springs.scheme(name)
-        result: SchemeEnergy = getattr(self, name)
-        return result
-
-    def energies(self) -> dict[str, SchemeEnergy]:
-        """Every scheme's mechanical energies by name (:data:`SCHEMES`)."""
-        return {name: self.scheme(name) for name in SCHEMES}
-
-    def battery_power(self, name: str) -> tuple[FloatArray, FloatArray]:
-        """Battery power [W] of scheme ``name`` over the cycle with the joint's motor at the
-        scheme's gear ratio: ``(t, P)`` at the grid nodes ``time[:-1]``. Its sum times the node
-        spacing, plus the tuning mechanism's share, is the scheme's battery energy
-        (``electrical[name].energy.energy``).
-
-        Raises
-        ------
-        ValueError
-            Without a motor.
-        """
-        motor = self.drive_motor
-        if motor is None or self.electrical is None:
-            raise ValueError("the joint has no motor: no battery power")
-        priced = self.electrical[name]
-        grid = CycleGrid(self.time, self.displacement, self.load)
-        if priced.schedule in ("none", "constant"):
-            v, a, g = (x[0] for x in grid.constant_signals(priced.stiffness or 0.0,
-                                                          priced.compliance or 0.0))
-        else:
-            e = self.scheme(name)
-            jm = grid.motion(e.deflection, e.stiffness)
-            v, a, g = jm.velocity, jm.acceleration, jm.load
-        power = motor_battery_power(v, a, g, motor, priced.energy.gear_ratio)
-        return self.time[:-1], np.asarray(power, dtype=float)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-able dict: compliance_opt, feasible, every scheme's energies and the best drive.
-
-        Parallel schemes carry their constant ``stiffness`` (and ``compliance`` for
-        ``series_parallel``); with a motor every scheme carries ``electrical``.
-        """
-        out: dict[str, Any] = {
-            "compliance_opt": float(self.compliance_opt),
-            "feasible": bool(self.feasible),
-        }
-        out.update({name: self.scheme(name).to_dict() for name in SCHEMES})
-        sp = self.springs
-        out["parallel"]["stiffness"] = sp.stiffness_constant
-        out["series_parallel"].update(stiffness=sp.series_parallel.stiffness,
-                                      compliance=sp.series_parallel.compliance)
-        out.update(stiffness_opt=sp.stiffness_opt, stiffness_rms=sp.stiffness_rms,
-                   parallel_feasible=sp.feasible)
-        if self.electrical is not None:
-            for name, design in self.electrical.items():
-                out[name]["electrical"] = design.to_dict()
-        out["best"] = self.best.to_dict()
-        return _finite_or_none(out)
-
-
-def _finite_or_none(value: Any) -> Any:
-    """A copy of nested dicts with every non-finite float replaced by None (JSON null)."""
-    if isinstance(value, dict):
-        return {key: _finite_or_none(v) for key, v in value.items()}
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _check_options(
@@ -529,155 +328,3 @@ def _check_stiffness(bounds: tuple[float, float]) -> None:
     lo, hi = bounds
     if math.isnan(lo) or math.isnan(hi) or lo > hi or lo == math.inf or hi == -math.inf:
         raise ValueError("stiffness bounds must satisfy stiffness_min <= stiffness_max")
-
-
-_saving = saving_text
-
-
-def _spring_text(design: JointDesign, name: str) -> str:
-    """The spring parameter of a scheme as shown in the table."""
-    if name == "rigid":
-        return "-"
-    if name == "constant":
-        return f"C={design.compliance_constant:.4g}"
-    if name == "parallel":
-        return f"k={design.springs.stiffness_constant:.4g}"
-    if name == "series_parallel":
-        sp = design.springs.series_parallel
-        return f"k={sp.stiffness:.3g},C={sp.compliance:.3g}"
-    return "schedule"
-
-
-def _scheme_row(name: str, spring: str, s: SchemeEnergy) -> str:
-    return (
-        f"  {name:<25} {spring:>22} {s.positive_work:>10.4g} {s.negative_work:>10.4g} "
-        f"{s.net_work:>10.4g} {s.tuning_work:>10.4g} {s.rms_load:>10.4g}  "
-        f"{_saving(s.saved_fraction)}"
-    )
-
-
-def _header(design: JointDesign) -> list[str]:
-    u = design.units
-    status = "feasible" if design.feasible else "INFEASIBLE (outside the compliance bounds)"
-    k_status = "feasible" if design.springs.feasible else "INFEASIBLE (outside the bounds)"
-    law = design.law
-    closed = ("" if law.periodic else
-              " (its schedule did not close over one cycle: the drift was removed)")
-    sp = design.springs
-    return [
-        f"{design.dof} joint: period {design.period:.6g} s, {design.cycles} cycle(s) averaged, "
-        f"{design.time.size - 1} points per cycle",
-        f"  optimum constant compliance (Eq. 36): {design.compliance_opt:.6g} {u['c']}  [{status}]",
-        f"  check, full-signal minimum of P3:     {design.compliance_direct:.6g} {u['c']}",
-        f"  best constant spring within bounds:   {design.compliance_constant:.6g} {u['c']}",
-        f"  parallel stiffness, least positive work: {sp.stiffness_opt:.6g} {u['k']}  "
-        f"[{k_status}]; least mean squared load: {sp.stiffness_rms:.6g}",
-        f"  load higher-harmonic share: {design.load_harmonics.higher_harmonic_share:.4g}; "
-        f"savable fraction of the rigid drive (Fig. 4): {100 * design.savable_fraction:.2f} %",
-        f"  paper's law (Eqs. 37-40): at lower bound {100 * law.fraction_lower:.1f} % of the "
-        f"cycle, at upper bound {100 * law.fraction_upper:.1f} %,",
-        f"    asks for negative compliance {100 * law.fraction_negative:.1f} %{closed}",
-    ]
-
-
-def _motor_line(design: JointDesign) -> str:
-    m = design.motor
-    assert m is not None
-    ratio = "optimal" if m.gear_ratio is None else f"{m.gear_ratio:.4g} {design.units['n']}"
-    carried = ("the whole fin's load" if design.whole_fin else
-               f"{m.span:.4g} m of span times the per-metre load")
-    return (f"  motor: K_t {m.torque_constant:.4g} N m/A, R {m.resistance:.4g} ohm, span "
-            f"{m.span:.4g} m (the joint carries {carried}), gear ratio {ratio}, gear "
-            f"efficiency {m.gear_efficiency:.3g}")
-
-
-def _electrical_lines(design: JointDesign) -> list[str]:
-    if design.electrical is None or design.motor is None:
-        return []
-    u = design.units
-    per_metre = any(np.isfinite(d.energy.energy_per_metre) for d in design.electrical.values())
-    lines = ["", _motor_line(design),
-             f"  {'battery, per cycle':<25} {'energy J':>10} {'power W':>9} {'mech. J':>10} "
-             f"{'copper J':>10} {'friction J':>10} {'gear J':>10} {'braking J':>10} "
-             f"{'ratio ' + u['n']:>12} {'rms N m':>9} {'peak rad/s':>10}"
-             + (f" {'J/m trav.':>10}" if per_metre else "") + "  saving"]
-    for name in SCHEMES:
-        d = design.electrical[name]
-        e = d.energy
-        ratio = f"{e.gear_ratio:.4g}{'*' if d.gear_ratio_at_bound else ''}"
-        lines.append(
-            f"  {name:<25} {e.energy:>10.4g} {e.energy / design.period:>9.4g} "
-            f"{e.mechanical:>10.4g} {e.copper_loss:>10.4g} {e.friction_loss:>10.4g} "
-            f"{e.gear_loss:>10.4g} {e.braking_loss:>10.4g} {ratio:>12} {e.rms_torque:>9.3g} "
-            f"{e.peak_speed:>10.4g}" + (f" {e.energy_per_metre:>10.4g}" if per_metre else "")
-            + f"  {_saving(e.saved_fraction)}")
-    lines.append(f"  energies per cycle of {design.period:.6g} s for the whole span; power = "
-                 "energy / period; mech. = the actuator's net work on the joint")
-    for name in SCHEMES:
-        text = exceeded_text(design.electrical[name].energy, design.motor)
-        if text:
-            lines.append(f"  {name}: {text}")
-    if any(d.gear_ratio_at_bound for d in design.electrical.values()):
-        lo, hi = GEAR_RATIO_LIMITS
-        lines.append(f"  * gear ratio at a limit of the search ({lo:g} ... {hi:g}): nothing in "
-                     "the motor model bounds it (give rotor_inertia, friction or a gear_ratio)")
-    return lines
-
-
-def _best_line(design: JointDesign) -> str:
-    best = design.best
-    if best.basis == "battery":
-        return f"  best drive: {best}"
-    return f"  best drive (mechanical cost, no motor given): {best}"
-
-
-def format_design(design: JointDesign) -> str:
-    """Human-readable multi-line summary of a :class:`JointDesign` for the command line.
-
-    Parameters
-    ----------
-    design : JointDesign
-
-    Returns
-    -------
-    str
-        Text without a trailing newline.
-
-    Examples
-    --------
-    The table that ``caudal spring`` prints::
-
-        import numpy as np
-        from caudal.drive import design_joint, format_design
-
-        t = np.linspace(0.0, 1.0, 129)
-        x = 0.075 * np.cos(2 * np.pi * t)                        # sway [m]
-        text = format_design(design_joint(t, x, 60.0 * x + np.sin(2 * np.pi * t)))
-        assert text.startswith("lateral joint: period 1 s")
-    """
-    u = design.units
-    lines = _header(design) + [
-        "",
-        f"  {'scheme':<25} {'spring':>22} {'positive':>10} {'negative':>10} {'net':>10} "
-        f"{'tuning':>10} {'rms load':>10}  saving",
-    ]
-    for name in SCHEMES:
-        lines.append(_scheme_row(name, _spring_text(design, name), design.scheme(name)))
-    lines += [
-        f"  work in {u['w']} per cycle, load in {u['f']}, C in {u['c']}, k in {u['k']}"
-        f"{' (the whole fin)' if design.whole_fin else ''}; tuning cost: {design.tuning_cost}",
-        "  saving = 1 - cost / rigid cost, cost = positive actuator work (+ positive tuning "
-        "work when charged):",
-        "  what a drive that cannot regenerate saves; 'savable' (Fig. 4) is the most any "
-        "spring could save a drive",
-        "  that pays for negative work as for positive work.",
-    ]
-    lines += _electrical_lines(design)
-    lines.append(_best_line(design))
-    if design.tuning_cost == "free":
-        lines.append(
-            f"  note: tuning is not charged, and the optimal schedule lets the tuning mechanism "
-            f"supply {design.optimal.tuning_work:.4g} {u['w']};\n"
-            "  charge it (tuning_cost='stored_energy') for a physical yardstick"
-        )
-    return "\n".join(lines)

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from caudal.drive.energy import SchemeEnergy, scheme_energy
-from caudal.drive.motor import Motor
+from caudal.drive.motor.model import Motor
 from caudal.drive.optimal import optimal_schedule
 from caudal.drive.parallel import (
     SeriesParallel,

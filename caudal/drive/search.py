@@ -30,15 +30,14 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from caudal.drive.motor import (
-    ElectricalEnergy,
+from caudal.drive.motor.battery import ElectricalEnergy, electrical_energy
+from caudal.drive.motor.gearbox import optimal_gear_ratio
+from caudal.drive.motor.model import (
     JointMotion,
     Motor,
     battery_energies,
     battery_power,
-    electrical_energy,
     joint_motion,
-    optimal_gear_ratio,
 )
 
 FloatArray = NDArray[np.float64]

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from caudal.config.model import Case
 from caudal.drive import JointDesign, actuator_load
-from caudal.drive.motor import motor_signals
+from caudal.drive.motor.model import motor_signals
 from caudal.flow.kinematics import HarmonicMotion
 from caudal.flow.solver import FlowResult
 from caudal.quantities import unit as registered_unit

@@ -22,7 +22,7 @@ from caudal.config.model import Case
 from caudal.config.parse import default_case
 from caudal.drive import JointDesign, actuator_load, design_joint, inertial_loads
 from caudal.drive.harmonics import cycle_window
-from caudal.drive.motor import exceeded_text
+from caudal.drive.motor.battery import exceeded_text
 from caudal.flow.drag import with_profile_drag
 from caudal.flow.kinematics import HarmonicMotion, ImpulsiveStart
 from caudal.flow.solver import FlowResult, simulate_flow
