@@ -70,7 +70,7 @@ from caudal.flow.checks import (
 from caudal.flow.kinematics import HarmonicMotion
 from caudal.flow.march import FlowSettings, Foil
 from caudal.flow.solver import FlowResult
-from caudal.quantities import CHECKS
+from caudal.quantities.entries import CHECKS
 from caudal.simulation.build import sampled_steps
 from caudal.simulation.metrics import coefficients, power_scale
 
