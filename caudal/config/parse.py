@@ -18,7 +18,6 @@ from typing import Any
 
 from caudal.config.joints import (
     MOTION_KEYS,
-    JointSpec,
     check_free_joint_options,
     joints_from_dict,
     motion_values,
@@ -211,7 +210,7 @@ def case_from_dict(data: Mapping[str, Any], base: Path | None = None) -> Case:
     drive: tuple[tuple[str, Any], ...] = ()
     if drive_data is not None:  # motor tables, validated by caudal.config.motors
         drive = drive_from_dict(drive_data, foil.span)
-    physics = _span_physics(data, foil, Physics(**vals["physics"]), joints)
+    physics = _span_physics(data, foil, Physics(**vals["physics"]))
     if foil.profile == "naca" and foil.thickness > NACA_MAX_THICKNESS:
         raise CaseError("foil.thickness", f'must be <= {NACA_MAX_THICKNESS:g} with profile = '
                         f'"naca" (got {foil.thickness!r}): the fitted map is not accurate beyond')
@@ -311,8 +310,7 @@ def _check_robot(robot: Robot, foil: Foil, kind: str, given_motion: Mapping[str,
                             f"self-propelled robot finds (robot.self_propelled): give {instead}")
 
 
-def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
-                  joints: tuple[JointSpec, ...]) -> Physics:
+def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics) -> Physics:
     """Check the planform keys against ``foil.span`` and resolve ``physics.finite_span``."""
     given = data.get("foil", {})
     _check_fin_inertia(given, foil)
@@ -336,9 +334,6 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics,
             raise CaseError("physics.finite_span", f'{show(model)} is not available with '
                             'physics.leading_edge_shedding yet; use "strip" (2-D sections, no '
                             "tip losses) or remove it")
-        if model == "vortex_lattice" and joints:
-            raise CaseError("physics.finite_span", '"vortex_lattice" is not available with '
-                            'free [joints.*] yet; use "lifting_line" or remove them')
     elif foil.planform != "rectangular":
         raise CaseError("physics.finite_span", '"strip" is the root section\'s 2-D loads times '
                         "the span, which is the fin only when every section has the root "

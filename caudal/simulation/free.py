@@ -34,7 +34,7 @@ from caudal.flow.linear import static_moment_derivative
 from caudal.flow.march import FlowSettings, Foil
 from caudal.flow.solver import FlowResult, Observer
 
-__all__ = ["coupled_settings", "divergence_hint", "simulate_free_joints"]
+__all__ = ["coupled_settings", "divergence_hint", "simulate_free_joints", "spring_hint"]
 
 
 
@@ -81,11 +81,27 @@ def divergence_hint(case: Case) -> str:
 
     A yaw spring (parallel and series together, the actuator held) softer than the water's
     static moment derivative about the pivot lets the foil diverge statically
-    (:func:`caudal.flow.linear.static_moment_derivative`): then the spring is the cause. Held
-    statically, the foil diverges only through the time marching or a dynamic instability: then
-    the time step comes first (at 48 ... 96 steps per cycle a case that runs at 128 diverges).
+    (:func:`spring_hint`): then the spring is the cause. Held statically, the foil diverges
+    only through the time marching or a dynamic instability: then the time step comes first
+    (at 48 ... 96 steps per cycle a case that runs at 128 diverges).
     """
-    f, n = case.foil, case.numerics
+    spring = spring_hint(case)
+    if spring is not None:
+        return spring
+    n = case.numerics
+    steps = f"{n.steps_per_cycle:.4g} steps per cycle" if n.steps_per_cycle else "this step"
+    return (f"the springs hold the foil statically, so the likely cause is a time step too "
+            f"coarse for the coupled response ({steps}): use more steps per cycle "
+            "(numerics.steps_per_cycle, e.g. twice as many) or more cycles; if that does not "
+            "help, add damping")
+
+
+def spring_hint(case: Case) -> str | None:
+    """The hint of :func:`divergence_hint` when a yaw spring (parallel and series together)
+    is softer than the water's static moment derivative about the pivot
+    (:func:`caudal.flow.linear.static_moment_derivative`, per metre of span); None when the
+    springs hold the foil statically."""
+    f = case.foil
     water = static_moment_derivative(density=case.fluid.density, speed=case.fluid.speed,
                                      chord=f.chord, pivot=f.pivot)
     for spec in case.joints:
@@ -95,11 +111,7 @@ def divergence_hint(case: Case) -> str:
                     f"than the water's static moment derivative about the pivot (about "
                     f"{water:.3g} N m/rad per m, flat-plate theory), which lets the foil "
                     "diverge: stiffen them (docs/theory.md, section 7)")
-    steps = f"{n.steps_per_cycle:.4g} steps per cycle" if n.steps_per_cycle else "this step"
-    return (f"the springs hold the foil statically, so the likely cause is a time step too "
-            f"coarse for the coupled response ({steps}): use more steps per cycle "
-            "(numerics.steps_per_cycle, e.g. twice as many) or more cycles; if that does not "
-            "help, add damping")
+    return None
 
 
 def simulate_free_joints(case: Case, foil: Foil, motion: Motion, settings: FlowSettings,

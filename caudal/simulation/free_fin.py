@@ -16,6 +16,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from caudal.config.model import Case
 from caudal.errors import DivergenceError
@@ -29,7 +30,8 @@ from caudal.simulation.build import span_inputs
 from caudal.simulation.checks import recorder_for
 from caudal.simulation.free import coupled_settings, divergence_hint, free_summary
 
-__all__ = ["ENERGY_TOLERANCE", "fin_coupled_settings", "fin_inertia", "simulate_free_fin"]
+__all__ = ["ENERGY_TOLERANCE", "check_energy", "fin_coupled_settings", "fin_inertia",
+           "last_cycle_energy", "simulate_free_fin"]
 
 ENERGY_TOLERANCE = 0.005
 """Largest energy-balance residual of a fin with free joints over the last cycle, per the
@@ -100,14 +102,8 @@ def simulate_free_fin(case: Case, progress: Callable[[float], None] | None = Non
         changes = check_settled(res.span.flow, coupled, motion.period, case.foil.chord)
     except DivergenceError as exc:
         raise DivergenceError(f"{exc}; {divergence_hint(case)}") from None
-    terms = fin_energy(res, coupled, motion.period)
-    residual = abs(terms["balance"]) / terms["absolute"] if terms["absolute"] > 0 else 0.0
-    if not residual <= ENERGY_TOLERANCE:
-        raise DivergenceError(
-            f"the whole fin's energy balance over the last cycle does not close: the water's "
-            f"and the actuators' work on the free joints less the damper's and the change of "
-            f"the springs' and the fin's energy is {100 * residual:.3g} % of their absolute "
-            f"work (allowed {100 * ENERGY_TOLERANCE:g} %); use more steps per cycle")
+    residual = check_energy(fin_energy(res, coupled, motion.period),
+                            "use more steps per cycle")
     flow = marched_flow(res, coupled)
     summary = free_summary(case, flow, res.actuator_power(),
                            res.series_load, changes,
@@ -132,11 +128,39 @@ def marched_flow(res: FinCoupledResult, coupled: CoupledSettings) -> FlowResult:
 def fin_energy(res: FinCoupledResult, coupled: CoupledSettings, period: float
                ) -> dict[str, float]:
     """:func:`caudal.flow.coupled_span.energy_balance` over the last cycle of a fin's run."""
-    f = res.span.flow
+    return last_cycle_energy(res.span.flow, np.vstack([res.force_y, res.moment]), coupled,
+                             (res.actuator_position, res.actuator_velocity), period)
+
+
+def last_cycle_energy(flow: FlowResult, fluid: NDArray[np.float64], coupled: CoupledSettings,
+                      actuator: tuple[NDArray[np.float64], NDArray[np.float64]],
+                      period: float) -> dict[str, float]:
+    """:func:`caudal.flow.coupled_span.energy_balance` over the last cycle of a run whose
+    record is ``flow`` (the realised motion), ``fluid`` the water's Y [N] and M [N m] as the
+    marching balanced them and ``actuator`` the actuators' positions and rates, each shape
+    (2, n)."""
+    f = flow
     k = np.flatnonzero(f.time >= f.time[-1] - period * (1.0 + 1e-9))  # the last cycle
     motion = (np.vstack([f.heave, f.pitch])[:, k], np.vstack([f.heave_velocity,
                                                              f.pitch_velocity])[:, k],
               np.vstack([f.heave_acceleration, f.pitch_acceleration])[:, k])
-    fluid = np.vstack([res.force_y, res.moment])[:, k]
-    return energy_balance(f.time[k], motion, fluid, coupled,
-                          (res.actuator_position[:, k], res.actuator_velocity[:, k]))
+    return energy_balance(f.time[k], motion, fluid[:, k], coupled,
+                          (actuator[0][:, k], actuator[1][:, k]))
+
+
+def check_energy(terms: dict[str, float], advice: str) -> float:
+    """The energy balance's residual per the absolute work (:func:`last_cycle_energy`) [-].
+
+    Raises
+    ------
+    caudal.errors.DivergenceError
+        If it exceeds :data:`ENERGY_TOLERANCE` (``advice``: what to refine).
+    """
+    residual = abs(terms["balance"]) / terms["absolute"] if terms["absolute"] > 0 else 0.0
+    if not residual <= ENERGY_TOLERANCE:
+        raise DivergenceError(
+            f"the whole fin's energy balance over the last cycle does not close: the water's "
+            f"and the actuators' work on the free joints less the damper's and the change of "
+            f"the springs' and the fin's energy is {100 * residual:.3g} % of their absolute "
+            f"work (allowed {100 * ENERGY_TOLERANCE:g} %); {advice}")
+    return residual

@@ -31,6 +31,7 @@ from caudal.simulation.checks import check_flow, recorder_for
 from caudal.simulation.free import simulate_free_joints
 from caudal.simulation.free_swim import swim_free
 from caudal.simulation.lattice import simulate_lattice_fin
+from caudal.simulation.lattice_free import simulate_free_lattice_fin
 from caudal.simulation.metrics import (
     efficiency_note,
     harmonic_metrics,
@@ -140,8 +141,9 @@ def _flow_of(case: Case, progress: Callable[[float], None] | None
     """The flow record (a fin's loads whole-fin), the run checks, the free joints' summary
     entries and the fin's run (None without a span)."""
     if case.physics.finite_span == "vortex_lattice":
-        fin = simulate_lattice_fin(case, progress)
-        return fin.flow, fin.checks, {}, fin
+        fin = (simulate_free_lattice_fin(case, progress) if case.joints
+               else simulate_lattice_fin(case, progress))
+        return fin.flow, fin.checks, fin.free_joints, fin
     if case.foil.span is not None:
         fin = simulate_fin(case, progress)
         return fin.flow, fin.checks, fin.free_joints, fin
