@@ -123,15 +123,15 @@ class CaseResult:
                        h0=m.h0, period=m.period)
             out.update(self._realised_amplitudes())
         out.update(self.metrics.as_dict())
-        out["numerics"] = {"time_step": self.case.numerics.time_step,
+        time_step, per_cycle = self._time_step()
+        out["numerics"] = {"time_step": time_step,
                            "steps": self.flow.time.size - 1,
                            "vortices_at_end": self.flow.n_vortices,
                            "vortices_merged": self.flow.merged,
                            "body_hits": self.flow.body_hits,
                            "wall_seconds": self.wall_seconds}
-        if self.case.numerics.steps_per_cycle:  # fewer than numerics.cycles if it stopped early
-            out["numerics"]["cycles_run"] = ((self.flow.time.size - 1)
-                                             / self.case.numerics.steps_per_cycle)
+        if per_cycle:  # fewer than numerics.cycles if it stopped early
+            out["numerics"]["cycles_run"] = (self.flow.time.size - 1) / per_cycle
         for name, design in (("lateral", self.lateral), ("rotational", self.rotational)):
             if design is not None:
                 out[name] = design_summary(design)
@@ -158,6 +158,16 @@ class CaseResult:
         if self.free_swimming:
             out["free_swimming"] = dict(self.free_swimming)
         return out
+
+    def _time_step(self) -> tuple[float | None, float | None]:
+        """The run's time step [s] and steps per cycle: the case's, or the vortex lattice's own
+        (:func:`caudal.simulation.lattice.lattice_steps`, read off the record)."""
+        n = self.case.numerics
+        if self.fin is None or self.fin.model != "vortex_lattice" or self.flow.time.size < 2:
+            return n.time_step, n.steps_per_cycle
+        step = float(self.flow.time[1] - self.flow.time[0])
+        m = self.case.motion
+        return step, (m.period / step if isinstance(m, HarmonicMotion) else None)
 
     def _span_summary(self, fin: FinRun) -> dict[str, Any]:
         """Aspect ratio, planform area, the figures per metre of span, and the model."""
