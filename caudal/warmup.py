@@ -17,8 +17,8 @@ import numpy as np
 
 def warm_up() -> None:
     """Run each compiled path once: a short case (the compiled march, the run checks), a fin on
-    the lifting line and on the vortex lattice, a coupled step, the tree code and the threaded
-    direct sum (``caudal warmup``; ``make setup`` runs it)."""
+    the lifting line and on the vortex lattice, a coupled step (2-D and on the lattice), the
+    tree code and the threaded direct sum (``caudal warmup``; ``make setup`` runs it)."""
     from caudal.config.parse import case_from_dict
     from caudal.errors import DivergenceError
     from caudal.flow import kernels
@@ -31,10 +31,18 @@ def warm_up() -> None:
                                           "spanwise_panels": 4},
                              "foil": {"span": 0.3},
                              "physics": {"finite_span": "vortex_lattice"}}))
+    free = {"yaw": {"mode": "free", "parallel_stiffness": 16.0}}
     try:  # only the compilation matters here, not whether so short a coupled run settles
         simulate(case_from_dict({"numerics": numerics, "motion": {"frequency": 0.74},
-                                 "joints": {"yaw": {"mode": "free",
-                                                    "parallel_stiffness": 16.0}}}))
+                                 "joints": free}))
+    except DivergenceError:
+        pass
+    try:  # the lattice's coupled step
+        simulate(case_from_dict({"numerics": {**numerics, "chordwise_panels": 2,
+                                              "spanwise_panels": 4},
+                                 "foil": {"span": 0.3}, "motion": {"frequency": 0.74},
+                                 "physics": {"finite_span": "vortex_lattice"},
+                                 "joints": free}))
     except DivergenceError:
         pass
     rng = np.random.default_rng(0)
