@@ -468,7 +468,7 @@ def test_fuzzed_robot_runs_report_a_meaningful_battery_table(values) -> None:
 @given(fin=st.fixed_dictionaries({
     "foil.span": st.floats(0.05, 1.0),
     "foil.planform": st.sampled_from(["rectangular", "elliptic", "tapered"]),
-    "physics.finite_span": st.sampled_from(["lifting_line", "strip"]),
+    "physics.finite_span": st.sampled_from(["lifting_line", "strip", "vortex_lattice"]),
 }), joint=st.sampled_from(["yaw", "sway"]), stiffness=st.sampled_from([0.3, 3.0, 30.0, 300.0]),
     damping=st.sampled_from([0.0, 0.01, 0.1, 1.0]))
 def test_fuzzed_free_joints_on_fins_succeed_or_fail_cleanly(fin, joint, stiffness,
