@@ -52,11 +52,17 @@ def test_a_self_propelled_lattice_fin_balances_drag_in_an_independent_run() -> N
 
 
 def test_the_summary_gives_the_lattices_own_step() -> None:
-    result = simulate(case_from_dict({"foil": {"span": 0.2}, **LATTICE}))
+    """The lattice marches at its own step (lattice_steps), not the 2-D one; the summary says
+    which, and that it ran the case's 3 cycles."""
+    from caudal.simulation.lattice import lattice_steps
+    case = case_from_dict({"foil": {"span": 0.2}, **LATTICE})
+    result = simulate(case)
     numerics = result.summary()["numerics"]
-    t = result.flow.time
-    assert numerics["time_step"] == pytest.approx(t[1] - t[0], rel=1e-12)
-    assert numerics["steps"] == t.size - 1
+    planform = case.foil.planform_of()
+    step, steps = lattice_steps(case, planform.area / planform.span)
+    assert step != pytest.approx(case.numerics.time_step, rel=0.01)
+    assert numerics["time_step"] == pytest.approx(step, rel=1e-12)
+    assert numerics["steps"] == steps == result.flow.time.size - 1
     assert numerics["cycles_run"] == pytest.approx(3.0, rel=1e-9)
 
 
