@@ -14,8 +14,10 @@ equations together with the lattice at the same instant, by Newton iteration on 
 coordinates, their rates and accelerations by second-order backward differences (BDF2) as the
 lattice's ``dGamma/dt``. For trial coordinates the wake's geometry is held (the newest wake row
 placed, and the wake's velocity at the fin's points taken, at the pose extrapolated from the
-previous steps); given it, the rings' circulations are linear in the fin's velocity and the
-loads follow in a few hundred operations (:func:`_step_loads`, the step of
+previous steps); given it, the rings' circulations are linear in the fin's velocity, but the
+loads are not (the Kutta-Joukowski force is a circulation times a relative velocity, and a yaw
+turns the fin in the held wake), hence Newton's iteration rather than one linear solve. A trial
+costs a small fraction of the wake's sum (:func:`_step_loads`, the step of
 :func:`caudal.flow.lattice.kernels.march`), so the Jacobian is measured by finite differences
 at each step and kept current by Broyden's update within it. When the converged pose differs
 from the extrapolated one by more than :data:`caudal.flow.coupled.GEOMETRY_TOLERANCE`, the
