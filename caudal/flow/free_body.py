@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from caudal.errors import DivergenceError
+from caudal.flow import compiled, compiled_free
 from caudal.flow.coupled import FoilInertia, cycle_change
 from caudal.flow.kinematics import Motion, Pose, to_inertial
 from caudal.flow.march import (
@@ -444,7 +445,7 @@ def _start(foil: Foil, motion: Motion, settings: FlowSettings, body: FreeBody) -
 
 
 def simulate_free_swimming(foil: Foil, motion: Motion, settings: FlowSettings,
-                           body: FreeBody) -> FreeSwimResult:
+                           body: FreeBody, compiled_march: bool = True) -> FreeSwimResult:
     """March the free-swimming robot from ``settings.speed`` (its first forward speed [m/s]).
 
     Parameters
@@ -457,6 +458,10 @@ def simulate_free_swimming(foil: Foil, motion: Motion, settings: FlowSettings,
         The flow's physics and numerics; ``speed`` is the body's initial forward speed.
     body : FreeBody
         The body and the fin's mounting.
+    compiled_march : bool
+        March in compiled code (:mod:`caudal.flow.compiled_free`, the same algorithm) where it
+        covers the foil and the settings (:func:`caudal.flow.compiled.compilable`); False: this
+        module's Python march.
 
     Returns
     -------
@@ -470,6 +475,11 @@ def simulate_free_swimming(foil: Foil, motion: Motion, settings: FlowSettings,
     if settings.release_rule != "local" or settings.leading_edge is not None:
         raise ValueError("free swimming sheds at the trailing edge with release_rule = 'local'")
     mr = _start(foil, motion, settings, body)
+    if compiled_march and compiled.compilable(foil, settings):
+        done = compiled_free.march_free(mr)
+        if done is not None:
+            return _finish(mr, done)
+        mr = _start(foil, motion, settings, body)  # the wake needs the tree code
     _commit(mr, 0, _trial(mr, 0, mr.y[0], _geometry(mr, _pose(mr, 0, mr.y[0], mr.v[0]))))
     iterations = np.zeros(settings.n_steps + 1, dtype=np.int64)
     for i in range(1, settings.n_steps + 1):
