@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -293,12 +294,18 @@ def _body_momentum(body: FreeBody, y: FloatArray, v: FloatArray) -> FloatArray:
 
 def _fin_momentum(fin: FoilInertia, span: float, pose: Pose) -> FloatArray:
     """Linear and angular (about the origin) momentum of the fin's own mass [N s, N m s]."""
+    return _fin_rows(fin, span, pose.rotation, pose.yaw_rate, pose.pivot, pose.pivot_velocity)
+
+
+def _fin_rows(fin: FoilInertia, span: float, rotation: Any, rate: Any, pivot: Any,
+              pivot_velocity: Any) -> FloatArray:
+    """:func:`_fin_momentum` of one pose or of arrays of them (then rows of arrays)."""
     m = fin.mass * span
-    offset = pose.rotation * fin.x_cg
-    zg = pose.pivot + offset
-    vg = pose.pivot_velocity + 1j * pose.yaw_rate * offset
+    offset = rotation * fin.x_cg
+    zg = pivot + offset
+    vg = pivot_velocity + 1j * rate * offset
     i_cg = (fin.inertia - fin.mass * fin.x_cg**2) * span
-    l0 = i_cg * pose.yaw_rate + m * (zg.conjugate() * vg).imag
+    l0 = i_cg * rate + m * (zg.conjugate() * vg).imag
     return np.array([m * vg.real, m * vg.imag, l0])
 
 
@@ -489,15 +496,16 @@ def simulate_free_swimming(foil: Foil, motion: Motion, settings: FlowSettings,
 
 def _finish(mr: _March, iterations: NDArray[np.int64]) -> FreeSwimResult:
     psi = mr.y[:, 2].copy()
-    e_psi = np.exp(1j * psi)
+    e_psi = np.cos(psi) + 1j * np.sin(psi)
     vel = mr.v[:, 0] + 1j * mr.v[:, 1]
     local = vel / e_psi
-    pivot, pivot_vel = np.empty(mr.time.size, complex), np.empty(mr.time.size, complex)
-    fin = np.empty((mr.time.size, 3))
-    for i in range(mr.time.size):
-        pose = _pose(mr, i, mr.y[i], mr.v[i])
-        pivot[i], pivot_vel[i] = pose.pivot, pose.pivot_velocity
-        fin[i] = _fin_momentum(mr.body.fin, mr.body.span, pose)
+    lever = e_psi * (-mr.body.joint_offset + 1j * mr.rel[:, 0])  # _pose, every step at once
+    pivot = mr.y[:, 0] + 1j * mr.y[:, 1] + lever
+    omega = mr.v[:, 2]
+    pivot_vel = vel + 1j * omega * lever + e_psi * 1j * mr.rel[:, 1]
+    angle = psi + mr.rel[:, 2]
+    fin = np.column_stack(_fin_rows(mr.body.fin, mr.body.span, np.cos(angle) + 1j * np.sin(angle),
+                                    omega + mr.rel[:, 3], pivot, pivot_vel))
     drag = np.array([mr.body.forward_drag(float(u), mr.settings.density) for u in local.real])
     return FreeSwimResult(mr.time, mr.y[:, 0] + 1j * mr.y[:, 1], psi, mr.v[:, 2].copy(), vel,
                           local.real.copy(), local.imag.copy(), pivot, pivot_vel,
