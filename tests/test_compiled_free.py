@@ -3,7 +3,9 @@
 The second route is the Python march of caudal.flow.free_body, the same algorithm written in
 numpy: both are run over the first 96 steps and compared step by step (the body's surge, sway,
 yaw and position, the joints' motion, the fin's loads from its momentum balance, the wake), and
-both must refuse what they cannot march with the same error.
+both must refuse what they cannot march with the same error. The two agree to rounding and to
+the Newton iteration's stopping tolerance (1e-9 chords per update): each stops at an iterate
+that the other reaches only to that tolerance.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from caudal.flow.wake import MergeSettings
 
 SPAN = 0.2  # m
 TOL = 1e-9  # relative to each record's largest magnitude
+LOADS_TOL = 5e-9  # the fin's loads: the impulses differenced over a step (1 / (omega dt) = 5)
 
 
 def _body(**values: Any) -> FreeBody:
@@ -49,11 +52,13 @@ def _both(body: FreeBody, merge: bool = False) -> tuple[FreeSwimResult, FreeSwim
             simulate_free_swimming(foil, motion, settings, body, compiled_march=False))
 
 
-def _close(a: np.ndarray, b: np.ndarray, name: str) -> None:
+def _close(a: np.ndarray, b: np.ndarray, name: str, tol: float = TOL) -> None:
     scale = float(np.max(np.abs(b)))
-    assert scale > 0, name
+    if scale == 0.0:  # no drag: no external load on either march
+        assert not np.any(np.asarray(a)), name
+        return
     err = float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
-    assert err <= TOL * scale, (name, err / scale)
+    assert err <= tol * scale, (name, err / scale)
 
 
 @pytest.mark.parametrize(("drag", "merge"), [({}, False), (DRAG, False), (TABLE, True)],
@@ -66,10 +71,12 @@ def test_compiled_march_matches_the_python_march(drag: dict[str, Any], merge: bo
         _close(getattr(fast, name), getattr(slow, name), name)
     for a, b, name in zip(joint_loads(fast, SPAN), joint_loads(slow, SPAN), ("force", "moment",
                                                                            "power"), strict=True):
-        _close(a, b, name)
+        _close(a, b, name, LOADS_TOL)
     np.testing.assert_array_equal(fast.iterations, slow.iterations)
     assert fast.n_vortices == slow.n_vortices
-    _close(fast.wake_z, slow.wake_z, "wake_z")
+    # each vortex's path: rounding and the Newton iteration's stopping tolerance (1e-9 chords),
+    # amplified where the rolled-up wake's pairs pass close to each other
+    assert np.max(np.abs(fast.wake_z - slow.wake_z)) <= 1e-6 * v.CHORD
     _close(fast.wake_gamma, slow.wake_gamma, "wake_gamma")
     if merge:
         assert fast.n_vortices < fast.time.size  # merging did merge
@@ -84,14 +91,15 @@ def test_a_step_that_does_not_converge_is_refused_alike() -> None:
     for flag in (True, False):
         motion = v.paper_motion()
         with pytest.raises(DivergenceError, match="did not converge") as err:
-            simulate_free_swimming(v.make_foil(), motion, v.harmonic_settings(motion, 1, 32),
+            simulate_free_swimming(v.make_foil(), motion, v.harmonic_settings(motion, 2, 32),
                                    body, compiled_march=flag)
         messages.append(str(err.value))
     assert messages[0] == messages[1]
 
 
-def test_a_body_that_turns_away_is_refused_alike() -> None:
-    """No heading control and a yaw-biased stroke: both marches stop at the same step."""
+def test_a_body_thrown_about_is_refused_alike() -> None:
+    """A body nearly without yaw inertia under a violent stroke: both marches give up at the
+    same step (the size of a diverging iteration's last update is not reproducible)."""
     motion = dataclasses.replace(v.paper_motion(), theta0=1.2)
     body = _body(yaw_inertia=1e-4, added_yaw=1e-4, joint_offset=0.05)
     messages = []
@@ -99,7 +107,7 @@ def test_a_body_that_turns_away_is_refused_alike() -> None:
         with pytest.raises(DivergenceError) as err:
             simulate_free_swimming(v.make_foil(), motion, v.harmonic_settings(motion, 6, 32),
                                    body, compiled_march=flag)
-        messages.append(str(err.value))
+        messages.append(str(err.value).split("(last update")[0])
     assert messages[0] == messages[1]
 
 

@@ -19,7 +19,8 @@ its end or at an error, which is raised as the Python march raises it.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -42,10 +43,8 @@ from caudal.flow.compiled import (
 )
 from caudal.flow.march import WakeState, check_finite
 
-if TYPE_CHECKING:
-    from caudal.flow.free_body import _March
-
-__all__ = ["march_free", "OK", "DIVERGED", "NEEDS_TREE", "NOT_CONVERGED", "TURNED"]
+__all__ = ["FreeMarch", "start", "march_range", "march_free", "body_scalars", "OK", "DIVERGED",
+           "NEEDS_TREE", "NOT_CONVERGED", "TURNED"]
 
 ComplexArray = NDArray[np.complex128]
 FloatArray = NDArray[np.float64]
@@ -63,7 +62,7 @@ _WEIGHTS = np.array([[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0],
 """free_body._EXTRAPOLATION's weights, oldest step first, by the number of steps used."""
 
 
-def body_scalars(mr: _March) -> FloatArray:
+def body_scalars(mr: Any) -> FloatArray:
     """The body's constants in the order the compiled march reads them."""
     b = mr.body
     return np.array([
@@ -73,11 +72,46 @@ def body_scalars(mr: _March) -> FloatArray:
         1.0 if b.drag_speed is not None and b.drag_force is not None else 0.0])
 
 
-def march_free(mr: _March) -> NDArray[np.int64] | None:
-    """March ``mr`` (the Python march's state at its start, :func:`caudal.flow.free_body._start`)
-    over all its steps in compiled code, filling its histories and its wake; return the Newton
-    iterations per step, or None when the wake needs the tree code (``mr`` is then spoiled: the
-    caller starts the Python march afresh).
+@dataclass
+class FreeMarch:
+    """The compiled march's own state between ranges of steps (the histories are the Python
+    march's arrays, :class:`caudal.flow.free_body._March`, read and written in place).
+
+    ``z``, ``gamma``: the wake (the first ``ints[0]``); ``ints``: count, vortices pushed out of
+    the fin, vortices merged, status, its step, whether the Jacobian ``jac`` was measured;
+    ``reals``: the trailing edge's slip [m/s], the impulse offsets of merging (linear re, im
+    [N s/m], angular [N s]), a failed step's last update; ``iterations``: Newton's, per step.
+    """
+
+    z: ComplexArray
+    gamma: FloatArray
+    ints: IntArray
+    reals: FloatArray
+    iterations: IntArray
+    jac: FloatArray
+    constants: tuple[FloatArray, FloatArray, ComplexArray, ComplexArray, FloatArray,
+                     ComplexArray, FloatArray, FloatArray, FloatArray]
+
+
+def start(mr: Any) -> FreeMarch:
+    """The compiled march of ``mr`` (:func:`caudal.flow.free_body._start`) before step 0."""
+    compiled._load_shared_kernels()
+    foil_sc, c, h, _ = compiled.body_arrays(mr.foil, mr.settings)
+    body = mr.body
+    cap = mr.settings.n_steps + 1
+    constants = (np.ascontiguousarray(mr.rel), foil_sc, c, h,
+                 np.ascontiguousarray(mr.added, dtype=np.float64), np.array(mr.basis, complex),
+                 body_scalars(mr),
+                 np.asarray(body.drag_speed if body.drag_speed is not None else [0.0], float),
+                 np.asarray(body.drag_force if body.drag_force is not None else [0.0], float))
+    return FreeMarch(np.zeros(cap, complex), np.zeros(cap), np.zeros(6, np.int64),
+                     np.array([mr.slip, 0.0, 0.0, 0.0, 0.0]), np.zeros(cap, np.int64),
+                     np.zeros((3, 3)), constants)
+
+
+def march_range(fm: FreeMarch, mr: Any, first: int, last: int) -> bool:
+    """March steps ``first .. last`` (inclusive) of ``mr``; False when the wake needs the tree
+    code (the run is then spoiled: the caller starts the Python march afresh).
 
     Raises
     ------
@@ -85,41 +119,38 @@ def march_free(mr: _March) -> NDArray[np.int64] | None:
         As the Python march: a non-finite state, the body turning beyond 90 deg, or a step that
         does not converge.
     """
-    compiled._load_shared_kernels()
-    st = mr.settings
-    n = st.n_steps
-    foil_sc, c, h, _ = compiled.body_arrays(mr.foil, st)
-    table = (np.asarray(mr.body.drag_speed if mr.body.drag_speed is not None else [0.0], float),
-             np.asarray(mr.body.drag_force if mr.body.drag_force is not None else [0.0], float))
-    cap = n + 1
-    z, gamma = np.zeros(cap, complex), np.zeros(cap)
-    ints = np.zeros(6, np.int64)
-    reals = np.array([mr.slip, 0.0, 0.0, 0.0, 0.0])
-    iterations = np.zeros(cap, np.int64)
-    _march(mr.y, mr.v, mr.momentum, mr.external, mr.p_hist, mr.l_hist, mr.shed, iterations,
-           np.ascontiguousarray(mr.rel), z, gamma, ints, reals, foil_sc, c, h,
-           np.ascontiguousarray(mr.added, dtype=np.float64), np.array(mr.basis, complex),
-           body_scalars(mr), table[0], table[1], np.zeros((3, 3)))
-    status, step = int(ints[3]), int(ints[4])
+    rel, sc, c, h, added, basis, bd, speeds, forces = fm.constants
+    _march(mr.y, mr.v, mr.momentum, mr.external, mr.p_hist, mr.l_hist, mr.shed, fm.iterations,
+           rel, fm.z, fm.gamma, fm.ints, fm.reals, sc, c, h, added, basis, bd, speeds, forces,
+           fm.jac, first, last)
+    status, step = int(fm.ints[3]), int(fm.ints[4])
     if status == NEEDS_TREE:
-        return None
+        return False
     t = float(mr.time[step])
     if status == DIVERGED:
         check_finite(step, t, np.nan)
     if status == NOT_CONVERGED:
         raise DivergenceError(
             f"the free-swimming step {step} (t = {t:.6g} s) did not converge in "
-            f"{mr.body.max_iterations} iterations (last update {reals[4]:.3g})")
+            f"{mr.body.max_iterations} iterations (last update {fm.reals[4]:.3g})")
     if status == TURNED:
         raise DivergenceError(
             f"the free body's heading reached {math.degrees(mr.y[step, 2]):.1f} deg at step "
             f"{step}: it turned away (weak or no heading control)")
-    count = int(ints[0])
-    mr.wake = WakeState(z[:count].copy(), gamma[:count].copy(), int(ints[1]), int(ints[2]),
-                        np.zeros(count, bool))
-    mr.slip = float(reals[0])
-    mr.p_offset, mr.l_offset = complex(reals[1], reals[2]), float(reals[3])
-    return iterations
+    count = int(fm.ints[0])
+    mr.wake = WakeState(fm.z[:count].copy(), fm.gamma[:count].copy(), int(fm.ints[1]),
+                        int(fm.ints[2]), np.zeros(count, bool))
+    mr.slip = float(fm.reals[0])
+    mr.p_offset, mr.l_offset = complex(fm.reals[1], fm.reals[2]), float(fm.reals[3])
+    return True
+
+
+def march_free(mr: Any) -> NDArray[np.int64] | None:
+    """March ``mr`` (the Python march's state at its start, :func:`caudal.flow.free_body._start`)
+    over all its steps in compiled code, filling its histories and its wake; return the Newton
+    iterations per step, or None when the wake needs the tree code (:func:`march_range`)."""
+    fm = start(mr)
+    return fm.iterations if march_range(fm, mr, 0, mr.settings.n_steps) else None
 
 
 # ------------------------------------------------------------------------------------------------
@@ -331,7 +362,7 @@ def _fd_jacobian(i: int, y: FloatArray, res: FloatArray, geo: tuple[int, complex
 
 
 @numba.njit(inline="always")
-def _size(dy: FloatArray, chord: float) -> float:  # pragma: no cover - compiled
+def _size(dy: NDArray[np.floating[Any]], chord: float) -> float:  # pragma: no cover - compiled
     """The largest update in chords or radians (nan if any is: np.max's rule)."""
     out = abs(dy[0]) / chord
     for x in (abs(dy[1]) / chord, abs(dy[2]) / 1.0):
@@ -367,7 +398,7 @@ def _converge(i: int, y: FloatArray, geo: tuple[int, complex, complex, float, fl
             _fd_jacobian(i, ty, tr[6], geo, y_hist, v0, mom_hist, rel, reals, sc, added,
                          basis, bd, speeds, forces, jac)
             dy = np.linalg.solve(jac, -tr[6])
-        ny = ty + dy
+        ny: FloatArray = ty + dy
         new = _trial(i, ny, geo, y_hist, v0, mom_hist, rel, reals, sc, added, basis, bd,
                      speeds, forces)
         dr = new[6] - tr[6]
@@ -382,7 +413,8 @@ def _converge(i: int, y: FloatArray, geo: tuple[int, complex, complex, float, fl
 
 
 @numba.njit(inline="always")
-def _predict(y_hist: FloatArray, v0: FloatArray, i: int, dt: float) -> FloatArray:  # pragma: no cover
+def _predict(y_hist: FloatArray, v0: FloatArray, i: int,
+             dt: float) -> FloatArray:  # pragma: no cover - compiled
     """free_body._predict: extrapolation from up to five steps."""
     out = np.empty(3)
     if i == 1:
@@ -410,7 +442,7 @@ def _march(y: FloatArray, v: FloatArray, mom: FloatArray, ext: FloatArray, p_his
            z: ComplexArray, gamma: FloatArray, ints: IntArray, reals: FloatArray,
            sc: FloatArray, c: ComplexArray, h: ComplexArray, added: FloatArray,
            basis: ComplexArray, bd: FloatArray, speeds: FloatArray, forces: FloatArray,
-           jac: FloatArray) -> None:  # pragma: no cover - compiled
+           jac: FloatArray, first: int, last: int) -> None:  # pragma: no cover - compiled
     lam, off, a, pivot_x, dt, delta = sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]
     rho, merging, dmin, limit = sc[8], sc[10] > 0, sc[11], sc[12]
     auto, crossover = sc[13] > 0, int(sc[14])
@@ -427,7 +459,7 @@ def _march(y: FloatArray, v: FloatArray, mom: FloatArray, ext: FloatArray, p_his
     z_te = _z(zte, lam, off)
     d2z_te = _d2z(zte, lam, off)
     v0 = v[0].copy()
-    for i in range(cap):
+    for i in range(first, last + 1):
         n = ints[0]
         if i == 0:
             y0 = y[0].copy()

@@ -504,8 +504,9 @@ def _finish(mr: _March, iterations: NDArray[np.int64]) -> FreeSwimResult:
     omega = mr.v[:, 2]
     pivot_vel = vel + 1j * omega * lever + e_psi * 1j * mr.rel[:, 1]
     angle = psi + mr.rel[:, 2]
-    fin = np.column_stack(_fin_rows(mr.body.fin, mr.body.span, np.cos(angle) + 1j * np.sin(angle),
-                                    omega + mr.rel[:, 3], pivot, pivot_vel))
+    fin = np.ascontiguousarray(_fin_rows(mr.body.fin, mr.body.span, np.cos(angle)
+                                         + 1j * np.sin(angle), omega + mr.rel[:, 3], pivot,
+                                         pivot_vel).T)
     drag = np.array([mr.body.forward_drag(float(u), mr.settings.density) for u in local.real])
     return FreeSwimResult(mr.time, mr.y[:, 0] + 1j * mr.y[:, 1], psi, mr.v[:, 2].copy(), vel,
                           local.real.copy(), local.imag.copy(), pivot, pivot_vel,

@@ -43,9 +43,9 @@ from caudal.flow.free_body import (
     FreeSwimResult,
     check_periodic,
     joint_loads,
-    simulate_free_swimming,
     slender_body_added_mass,
 )
+from caudal.flow.free_settle import settle_free_swimming
 from caudal.flow.kinematics import HarmonicMotion
 from caudal.simulation.build import flow_inputs
 from caudal.simulation.robot import battery, self_propel
@@ -135,6 +135,15 @@ def _speed_remaining(res: FreeSwimResult, spc: int) -> float:
     return float(remaining / abs(m2))
 
 
+def _settled(res: FreeSwimResult, period: float, chord: float, spc: int) -> bool:
+    """Whether the march so far passes :func:`_march`'s tests of the periodic state."""
+    try:
+        check_periodic(res, period, chord)
+    except DivergenceError:
+        return False
+    return _speed_remaining(res, spc) <= SPEED_TOLERANCE
+
+
 def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, int]:
     """The free march from ``speed`` [m/s] and its steps per cycle, refused unless periodic."""
     motion = case.motion
@@ -143,7 +152,8 @@ def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, in
     cycles = march_cycles(case, body, speed)
     inputs = flow_inputs(update_case(case, {"fluid.speed": speed}))
     settings = dataclasses.replace(inputs.settings, n_steps=cycles * spc, snapshot_steps=())
-    res = simulate_free_swimming(inputs.foil, motion, settings, body)
+    res = settle_free_swimming(inputs.foil, motion, settings, body, spc,
+                               lambda r: _settled(r, motion.period, case.foil.chord, spc))
     check_periodic(res, motion.period, case.foil.chord)
     remaining = _speed_remaining(res, spc)
     if not remaining <= SPEED_TOLERANCE:
