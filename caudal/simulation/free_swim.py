@@ -6,8 +6,10 @@ The run, in three parts:
    first guess of the mean speed, ``clamped_speed``;
 2. the body, its fin and the wake are marched together from that speed
    (:func:`caudal.flow.free_body.simulate_free_swimming`, the 2-D section with the fin's span
-   ``foil.span`` multiplying its loads, mass and inertia: strips without tip losses) for at least
-   :data:`SETTLE` surge time constants, and the march is refused unless periodic: the recoil's
+   ``foil.span`` multiplying its loads, mass and inertia: strips without tip losses) for at most
+   :data:`SETTLE` surge time constants, its mean speed extrapolated on the way
+   (:func:`caudal.flow.free_settle.settle_free_swimming`) and stopped once the tests below pass,
+   and the march is refused unless periodic: the recoil's
    first harmonics within :data:`caudal.flow.free_body.PERIODIC_TOLERANCE` from one cycle to the
    next and the mean speed, extrapolated geometrically from its last three cycle means, within
    :data:`SPEED_TOLERANCE` of its limit;
@@ -57,7 +59,7 @@ FloatArray = NDArray[np.float64]
 Run = Callable[[Case], Any]
 
 SETTLE = 3.0
-"""Surge time constants the free march runs at least [-] (the drag's alone: the thrust falling
+"""Surge time constants the free march runs at most [-] (the drag's alone: the thrust falling
 with speed shortens the real one)."""
 MAX_CYCLES = 400
 """Most cycles the free march runs."""
@@ -104,7 +106,7 @@ def surge_time_constant(body: FreeBody, speed: float, density: float) -> float:
 
 
 def march_cycles(case: Case, body: FreeBody, speed: float) -> int:
-    """Cycles of the free march: the case's ``numerics.cycles``, or :data:`SETTLE` surge time
+    """Most cycles of the free march: the case's ``numerics.cycles``, or :data:`SETTLE` surge time
     constants and two more cycles, at most :data:`MAX_CYCLES`."""
     motion = case.motion
     assert isinstance(motion, HarmonicMotion) and case.numerics.cycles is not None
@@ -152,8 +154,9 @@ def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, in
     cycles = march_cycles(case, body, speed)
     inputs = flow_inputs(update_case(case, {"fluid.speed": speed}))
     settings = dataclasses.replace(inputs.settings, n_steps=cycles * spc, snapshot_steps=())
-    res = settle_free_swimming(inputs.foil, motion, settings, body, spc,
-                               lambda r: _settled(r, motion.period, case.foil.chord, spc))
+    least = (case.numerics.cycles or 0) * spc  # the clamped run's length: the body_* series' rows
+    res = settle_free_swimming(inputs.foil, motion, settings, body, spc, lambda r: (
+        r.time.size > least and _settled(r, motion.period, case.foil.chord, spc)))
     check_periodic(res, motion.period, case.foil.chord)
     remaining = _speed_remaining(res, spc)
     if not remaining <= SPEED_TOLERANCE:
