@@ -87,3 +87,39 @@ def test_a_march_of_part_cycles_is_refused() -> None:
     with pytest.raises(ValueError, match="whole cycles"):
         settle_free_swimming(foil, motion, dataclasses.replace(settings, n_steps=SPC * 5 + 1),
                              body, SPC, lambda r: True)
+
+
+def test_a_speed_change_is_carried_by_the_body() -> None:
+    """No drag: a change ``du`` at a cycle end raises the body's surge speed over the next cycle
+    by ``du`` against the same march unchanged (the fin's added mass and the wake, left out of
+    the momentum records' change, cost a few per cent), and the whole system's momentum is
+    constant again after it, as before it (the change is a new initial condition of the same
+    equations)."""
+    from caudal import validation as v
+    from caudal.flow import free_body as fb
+    from caudal.flow.coupled import FoilInertia
+    from caudal.flow.free_settle import _set_speed
+
+    motion = v.paper_motion()
+    settings = dataclasses.replace(v.harmonic_settings(motion, 3, SPC), merge=None)
+    body = fb.FreeBody(mass=2.0, yaw_inertia=0.05, added_sway=1.0, added_yaw=0.02,
+                       joint_offset=0.3, span=0.2, fin=FoilInertia(0.8221, 0.000537, 0.0),
+                       added_surge=0.2, length=0.6)
+    marches = []
+    for du in (0.0, 0.05):
+        mr = fb._start(v.make_foil(), motion, settings, body)
+        fb._commit(mr, 0, fb._trial(mr, 0, mr.y[0],
+                                     fb._geometry(mr, fb._pose(mr, 0, mr.y[0], mr.v[0]))))
+        for i in range(1, settings.n_steps + 1):
+            fb._step(mr, i)
+            if i == 2 * SPC and du:
+                _set_speed(mr, i, du)
+        marches.append(fb._finish(mr, np.zeros(settings.n_steps + 1, np.int64)))
+    plain, changed = marches
+    after = slice(2 * SPC + 1, None)
+    rise = float(np.mean(changed.surge[after] - plain.surge[after]))
+    assert rise == pytest.approx(0.05, rel=0.05), rise
+    # BDF2's second root (1/3 a step) carries the records' step-to-step difference away
+    settled = changed.momentum[2 * SPC + 20:]
+    drift = np.max(np.abs(settled - settled[-1]), axis=0)
+    assert np.all(drift <= 1e-6 * np.max(np.abs(changed.momentum), axis=0)), drift
