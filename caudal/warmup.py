@@ -17,8 +17,8 @@ import numpy as np
 
 def warm_up() -> None:
     """Run each compiled path once: a short case (the compiled march, the run checks), a fin on
-    the lifting line and on the vortex lattice, a coupled step, the tree code and the threaded
-    direct sum (``caudal warmup``; ``make setup`` runs it)."""
+    the lifting line and on the vortex lattice, a coupled step, a free-swimming body, the tree
+    code and the threaded direct sum (``caudal warmup``; ``make setup`` runs it)."""
     from caudal.config.parse import case_from_dict
     from caudal.errors import DivergenceError
     from caudal.flow import kernels
@@ -37,12 +37,27 @@ def warm_up() -> None:
                                                     "parallel_stiffness": 16.0}}}))
     except DivergenceError:
         pass
+    _free_body()
     rng = np.random.default_rng(0)
     z = np.asarray((rng.normal(size=2500) + 1j * rng.normal(size=2500)) * 3.0 + 3.0,
                    dtype=np.complex128)
     g = rng.normal(size=z.size)
     kernels.wake_sums(z, g, 1.0, 0.02, method="tree")
     kernels.wake_sums(z, g, 1.0, 0.02, method="direct", threads=2)
+
+
+
+def _free_body() -> None:
+    """Two cycles of a free-swimming body (the compiled free march, caudal.flow.compiled_free)."""
+    from caudal import validation as v
+    from caudal.flow.coupled import FoilInertia
+    from caudal.flow.free_body import FreeBody, simulate_free_swimming
+
+    motion = v.paper_motion()
+    body = FreeBody(mass=2.0, yaw_inertia=0.05, added_sway=1.0, added_yaw=0.02,
+                    joint_offset=0.3, span=0.2, fin=FoilInertia(0.8221, 0.000537, 0.0),
+                    drag_area=0.01, lateral_drag_area=0.05, length=0.6, heading_period=1.0)
+    simulate_free_swimming(v.make_foil(), motion, v.harmonic_settings(motion, 2, 32), body)
 
 
 if __name__ == "__main__":
