@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from typing import Any
 
 import numpy as np
@@ -104,7 +104,8 @@ def divergence_hint(case: Case) -> str:
 
 def simulate_free_joints(case: Case, foil: Foil, motion: Motion, settings: FlowSettings,
                          progress: Callable[[float], None] | None = None,
-                         observer: Observer | None = None
+                         observer: Observer | None = None,
+                         observe_steps: Collection[int] | None = None
                          ) -> tuple[FlowResult, dict[str, Any]]:
     """Run a case with free joints; return the flow result and its summary entries.
 
@@ -128,7 +129,8 @@ def simulate_free_joints(case: Case, foil: Foil, motion: Motion, settings: FlowS
     coupled = coupled_settings(case)
     period = case.motion.period
     try:
-        res = simulate_coupled(foil, motion, settings, coupled, progress, observer)
+        res = simulate_coupled(foil, motion, settings, coupled, progress, observer,
+                               observe_steps=observe_steps)
         changes = check_settled(res, coupled, period, case.foil.chord)
     except DivergenceError as exc:
         raise DivergenceError(f"{exc}; {divergence_hint(case)}") from None

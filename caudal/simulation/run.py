@@ -151,7 +151,7 @@ def _flow_of(case: Case, progress: Callable[[float], None] | None
     free: dict[str, Any] = {}
     if case.joints:  # free joints: coupled foil-spring-water marching
         flow, free = simulate_free_joints(case, foil, inputs.motion, settings, progress,
-                                          recorder)
+                                          recorder, recorder.steps)
     else:
         flow = last_cycle(simulate_flow(foil, inputs.motion, settings, progress,
                                         observer=recorder, stop=inputs.stop,

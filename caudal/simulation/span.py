@@ -138,7 +138,7 @@ def _strip_theory(case: Case, planform: Planform,
     free: dict[str, Any] = {}
     if case.joints:  # the section's free joints, per metre: the springs per metre of span
         flow, free = simulate_free_joints(case, inputs.foil, inputs.motion, inputs.settings,
-                                          progress, recorder)
+                                          progress, recorder, recorder.steps)
         free = _whole_fin_free(free, b)
     else:
         flow = last_cycle(simulate_flow(inputs.foil, inputs.motion, inputs.settings, progress,
