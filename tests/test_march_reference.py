@@ -14,6 +14,10 @@ Two tolerances, both measured (docs/performance.md, "The compiled march"):
   results differ at 1e-16 with the alignment of its arrays in memory), and the far-wake
   merging's and the periodic stop's thresholds turn such differences into steps of about 1e-4
   in C_T. Leading-edge shedding (a threshold on the suction parameter every step) gets 1e-2.
+
+The free joint (``free_yaw``, the compiled coupled march) gets 1e-8 over the first 96 steps: its
+Newton iteration's Broyden update amplifies round-off more (the Python march itself, its forward
+speed changed by 1e-15 relative, moves its yaw by 3e-9 there; tests/test_compiled_coupled.py).
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from caudal.simulation import simulate
 
 DATA = json.loads((Path(__file__).parent / "data" / "march_reference.json").read_text())
 EARLY = 13  # samples of every 8th step: steps 0 ... 96
-EARLY_RTOL = 1e-9
+EARLY_RTOL = {"leading_edge": 1e-6, "free_yaw": 1e-8}
 METRIC_RTOL = {"leading_edge": 1e-2}
 FAST = ("default", "free_yaw", "fin_rectangular", "naca", "no_merge")
 
@@ -46,7 +50,7 @@ def test_march_reproduces_the_recorded_numbers(name: str) -> None:
     flow = result.flow
     spc = 256
     assert abs(flow.time.size - ref["steps"]) <= spc  # the periodic stop: a cycle either way
-    early_rtol = 1e-6 if name == "leading_edge" else EARLY_RTOL
+    early_rtol = EARLY_RTOL.get(name, 1e-9)
     for key in ("force_x", "force_y", "moment", "heave", "pitch"):
         got = np.asarray(getattr(flow, key))[::8][:EARLY]
         want = np.asarray(ref[key])[:EARLY]
