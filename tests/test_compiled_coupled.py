@@ -48,6 +48,9 @@ YAW_PARALLEL = FreeJoint(16.0, 0.05, initial_position=0.1)
 YAW_SERIES = FreeJoint(1.0, 0.0, 2.0, ActuatorMotion.harmonic(MOTION.theta0, F, MOTION.phase))
 
 
+SPEED = v.harmonic_settings(MOTION, 2).speed
+
+
 def _settings(**kw: object) -> FlowSettings:
     return dataclasses.replace(v.harmonic_settings(MOTION, 2), n_steps=STEPS, **kw)
 
@@ -57,7 +60,7 @@ CASES = {
     "free_sway_series": (CoupledSettings(INERTIA, sway=SWAY_SERIES), _settings()),
     "both_free": (CoupledSettings(INERTIA, sway=SWAY_SERIES, yaw=YAW_SERIES), _settings()),
     "both_free_merging": (CoupledSettings(INERTIA, sway=SWAY_SERIES, yaw=YAW_SERIES),
-                          _settings(merge=MergeSettings(0.3, 1e-2, v.harmonic_settings(MOTION, 2).speed))),
+                          _settings(merge=MergeSettings(0.3, 1e-2, SPEED))),
     "free_sway_parallel_damped_origin": (CoupledSettings(INERTIA, sway=FreeJoint(
         60.0, 2.0, initial_position=0.01, initial_velocity=-0.05)), _settings(origin=2.0 - 1.0j)),
 }
