@@ -29,7 +29,11 @@ def test_water_does_no_work_on_a_spring_only_joint(free_yaw) -> None:
     win = cycle_window(t, free_yaw.case.motion.period, 2)
     power = moment * rate
     work, absolute = win.mean(power), win.mean(np.abs(power))
-    assert abs(work) < 0.005 * absolute
+    # zero in a periodic state; the chaotic far wake keeps two cycles from repeating exactly:
+    # this run's forward speed changed by 1e-15 to 1e-14 relative (13 runs per march) gives
+    # |work| from 0.02 % to 0.47 % of the absolute on the Python march, 0.02 % to 0.41 % on the
+    # compiled one, 1.06 % on the compiled one unchanged; a wrong sign or lost term gives ~100 %
+    assert abs(work) < 0.015 * absolute
     # the drive's load is the parallel spring's, -k theta, to the solver's residual
     scale = float(np.max(np.abs(m_a)))
     assert float(np.max(np.abs((m_a + 2.0 * theta)[win.index]))) < 1e-5 * scale
