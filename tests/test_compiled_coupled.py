@@ -35,7 +35,8 @@ from caudal.flow.coupled import (
     FreeJoint,
     simulate_coupled,
 )
-from caudal.flow.march import FlowSettings
+from caudal.flow.march import FlowSettings, Foil
+from caudal.flow.naca import naca_foil
 from caudal.flow.wake import MergeSettings
 from caudal.simulation import simulate
 
@@ -135,6 +136,18 @@ def test_an_observer_at_every_step_keeps_the_python_march(monkeypatch: pytest.Mo
     simulate_coupled(v.make_foil(), MOTION, dataclasses.replace(settings, n_steps=8), joints,
                      observer=lambda i, *_: seen.append(i))
     assert seen == list(range(9))
+
+
+def test_a_naca_section_keeps_the_python_march(monkeypatch: pytest.MonkeyPatch) -> None:
+    """What the compiled prescribed march does not cover (a NACA section's map) is not compiled
+    here either; the Python march runs it."""
+    joints, settings = CASES["free_yaw_parallel_damped"]
+    foil = v.make_foil()
+    naca = Foil.from_map(naca_foil(foil.chord, 0.12), foil.pivot_x, foil.chord)
+    assert not compiled.compilable(naca, settings)
+    monkeypatch.setattr(coupled, "_march_compiled", None)  # the compiled route must not run
+    res = simulate_coupled(naca, MOTION, dataclasses.replace(settings, n_steps=4), joints)
+    assert res.iterations.size == 5 and np.all(res.iterations[1:] > 0)
 
 
 DATA = json.loads((Path(__file__).parent / "data" / "march_reference.json").read_text())

@@ -93,6 +93,7 @@ YAW_LIMIT, NO_CONVERGENCE = 3, 4
 at step ``MarchState.ints[4]``, or its Newton iteration did not converge there
 (``JointState.reals[0]``: the size of its last update)."""
 
+
 @dataclass
 class JointState:
     """The joints' histories of a compiled coupled march (mutated in place by the march).
@@ -131,7 +132,8 @@ def coupled_scalars(foil: Foil, settings: FlowSettings, coupled: CoupledSettings
                     basis: tuple[complex, complex, complex]) -> tuple[FloatArray, IntArray,
                                                                       FloatArray, ComplexArray]:
     """The joints as the compiled march takes them: the scalars (mass [kg/m], inertia about the
-    pivot [kg m^2/m], x_G [m], tolerance, chord [m], inertial origin re, im [m]), the free
+    pivot [kg m^2/m], x_G [m], tolerance, chord [m], inertial origin re, im [m], most
+    iterations), the free
     joints' indices, their parallel stiffness, damping and series stiffness (rows), and the Kutta
     condition's body-motion basis (:func:`caudal.flow.march.kutta_basis`)."""
     inert = coupled.inertia
