@@ -41,7 +41,6 @@ MAX_MODULE_LINES = 600
 
 LONG_MODULES_BEING_SPLIT: dict[str, str] = {
     "caudal/bench.py": "the benchmarks: being edited now; to be split next",
-    "caudal/flow/coupled.py": "the coupled fluid-joint march: being edited now; to be split next",
 }
 """The known exceptions to :data:`MAX_MODULE_LINES` (path from the repository root -> why): files
 longer than the limit that are being edited elsewhere and are to be split. An entry is removed
