@@ -209,7 +209,7 @@ def test_a_fin_case_runs_through_the_lattice() -> None:
     lattice = build_lattice(Planform(2 * CHORD, CHORD), 1 / 3, 3, 8)
     dt, steps = lattice_steps(case, CHORD)  # type: ignore[arg-type]
     per_cycle = round(1 / motion.frequency / dt)
-    assert steps == 3 * per_cycle and dt * 0.4 <= 0.8 * CHORD / 3 * (1 + 1e-12)
+    assert steps == 3 * per_cycle and dt * 0.4 <= 0.125 * CHORD * (1 + 1e-12)
     run = simulate_lattice(lattice, motion, 0.4, 1000.0, dt, steps + 1)
     q = 0.5 * 1000.0 * 0.4**2 * lattice.planform.area
     assert result.metrics.C_T == pytest.approx(

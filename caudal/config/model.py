@@ -192,8 +192,8 @@ class Numerics:
     periodic_tolerance: float | None
     span_stations: int
     specified: Specified
-    chordwise_panels: int = 6
-    spanwise_panels: int = 20
+    chordwise_panels: int = 12
+    spanwise_panels: int = 12
 
 
 @dataclass(frozen=True)

@@ -301,7 +301,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         ),
         "chordwise_panels": Key(
             int,
-            6,
+            12,
             interval(1, 40),
             "-",
             'Vortex rings along the chord of the vortex lattice (physics.finite_span = '
@@ -309,7 +309,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         ),
         "spanwise_panels": Key(
             int,
-            20,
+            12,
             interval(2, 200),
             "-",
             'Vortex rings across the span of the vortex lattice (physics.finite_span = '

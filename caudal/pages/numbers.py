@@ -175,7 +175,7 @@ def _bench_rows(b: Mapping[str, Any]) -> list[tuple[str, str, str]]:
         ("default case as a fin of span 0.15 m (lifting line, 4 strips) against the 2-D "
          "section (`finite_span_cost_ratio`)", _g(b.get("finite_span_cost_ratio"), ".3g"),
          "<= 4"),
-        ("the same fin on the vortex lattice (6 x 20 panels) against the 2-D section "
+        ("the same fin on the vortex lattice (12 x 12 panels) against the 2-D section "
          "(`vortex_lattice_cost_ratio`)", _g(b.get("vortex_lattice_cost_ratio"), ".3g"), ""),
         ("the example free-swimming robot against the same robot clamped "
          "(`free_swimming_ratio`)", _g(b.get("free_swimming_ratio"), ".3g"), "<= 3"),

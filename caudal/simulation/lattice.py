@@ -3,7 +3,7 @@
 The fin's mean surface as :func:`caudal.flow.lattice.mesh.build_lattice` of the case's
 planform, pivot and ``numerics.chordwise_panels`` x ``numerics.spanwise_panels``, marched by
 :func:`caudal.flow.lattice.unsteady.simulate_lattice` at its own time step
-(:func:`lattice_steps`: the shed ring a fixed fraction of a panel long, not the 2-D march's
+(:func:`lattice_steps`: the shed ring a fixed fraction of the chord long, not the 2-D march's
 step); the record is
 a :class:`caudal.simulation.span.FinRun` whose loads are the whole fin's [N, N m], as the
 lifting line's. The lattice is thin: ``foil.thickness`` and ``foil.profile`` do not enter
@@ -29,14 +29,14 @@ from caudal.simulation.build import drag_loads
 from caudal.simulation.checks import check_value, power_balance
 from caudal.simulation.span import FinRun
 
-__all__ = ["simulate_lattice_fin", "lattice_steps", "WAKE_RATIO", "MIN_STEPS_PER_CYCLE"]
+__all__ = ["simulate_lattice_fin", "lattice_steps", "WAKE_LENGTH", "MIN_STEPS_PER_CYCLE"]
 
-WAKE_RATIO = 0.8
-"""The lattice's time step: the ring shed each step is this many chordwise panels long
-(``U dt = WAKE_RATIO c / n_c``, the mean chord). The lattice's answer depends mostly on this
-ratio and converges at first order when panels and steps are refined at a fixed ratio
-(docs/theory.md, section 11: at 256 steps per cycle, a ratio of 0.13 on the default panels, C_T
-was 14 % above its value at 0.8)."""
+WAKE_LENGTH = 0.125
+"""The lattice's time step: the ring shed each step is this fraction of the mean chord long
+(``U dt = WAKE_LENGTH c``). With the wake started a fraction of ``U dt`` behind the trailing
+edge (:data:`caudal.flow.lattice.unsteady.SHED_FRACTION`) the answer no longer depends on the
+shed ring's length over a panel's; at this step it is within 1 % of its limit in the time
+step (docs/theory.md, section 11)."""
 
 MIN_STEPS_PER_CYCLE = 32
 """Fewest lattice steps per motion cycle (a fast, short fin would otherwise get too few for the
@@ -45,14 +45,13 @@ cycle's loads and the drives' derivatives)."""
 
 def lattice_steps(case: Case, mean_chord: float) -> tuple[float, int]:
     """The lattice's time step [s] and number of steps for ``case``: harmonic motion takes
-    :data:`WAKE_RATIO` (at least :data:`MIN_STEPS_PER_CYCLE` steps per cycle) over the case's
+    :data:`WAKE_LENGTH` (at least :data:`MIN_STEPS_PER_CYCLE` steps per cycle) over the case's
     cycles; an impulsive start the case's own step."""
     motion, n = case.motion, case.numerics
     if not isinstance(motion, HarmonicMotion) or n.cycles is None:
         return n.time_step, n.steps
-    panel = mean_chord / n.chordwise_panels
     per_cycle = max(MIN_STEPS_PER_CYCLE,
-                    int(np.ceil(motion.period * case.fluid.speed / (WAKE_RATIO * panel))))
+                    int(np.ceil(motion.period * case.fluid.speed / (WAKE_LENGTH * mean_chord))))
     return motion.period / per_cycle, int(n.cycles) * per_cycle
 
 

@@ -18,7 +18,7 @@ from importlib import resources
 from caudal.config.paper import paper_case
 from caudal.flow.kinematics import HarmonicMotion
 from caudal.flow.lattice.mesh import build_lattice
-from caudal.flow.lattice.unsteady import simulate_lattice
+from caudal.flow.lattice.unsteady import SHED_FRACTION, simulate_lattice
 from caudal.flow.planform import Planform
 from caudal.validation.span import PANEL_DATA
 
@@ -42,10 +42,11 @@ class LatticeRow:
 
 
 def lattice_coefficients(aspect_ratio: float, chordwise: int, spanwise: int,
-                         steps_per_cycle: int, cycles: int = 4,
-                         st_te: float = 0.3) -> LatticeRow:
+                         steps_per_cycle: int, cycles: int = 4, st_te: float = 0.3,
+                         shed_fraction: float | None = SHED_FRACTION) -> LatticeRow:
     """Mean C_T and C_P of a rectangular fin of the paper's chord on the paper's motion at
-    ``st_te`` (:class:`LatticeRow`), the last of ``cycles`` cycles averaged."""
+    ``st_te`` (:class:`LatticeRow`), the last of ``cycles`` cycles averaged; ``shed_fraction``
+    as :func:`caudal.flow.lattice.unsteady.simulate_lattice` (None: the earlier rule)."""
     chord = float(paper_case(st_te).foil.chord)
     case = paper_case(st_te, {"foil.span": aspect_ratio * chord})
     speed, rho = case.fluid.speed, case.fluid.density
@@ -55,7 +56,8 @@ def lattice_coefficients(aspect_ratio: float, chordwise: int, spanwise: int,
     assert isinstance(motion, HarmonicMotion)
     period = 1.0 / motion.frequency
     n = steps_per_cycle
-    run = simulate_lattice(lattice, case.motion, speed, rho, period / n, cycles * n + 1)
+    run = simulate_lattice(lattice, case.motion, speed, rho, period / n, cycles * n + 1,
+                           shed_fraction)
     q = 0.5 * rho * speed**2 * lattice.planform.area
     last = slice((cycles - 1) * n, cycles * n)
     return LatticeRow(aspect_ratio, chordwise, spanwise, n,
@@ -64,19 +66,22 @@ def lattice_coefficients(aspect_ratio: float, chordwise: int, spanwise: int,
                       speed * period / n / (chord / chordwise))
 
 
-CONVERGENCE_MESHES = ((6, 16, 40), (12, 16, 80), (24, 16, 160), (6, 16, 80), (12, 16, 160),
-                      (6, 16, 160), (6, 8, 80), (6, 32, 80))
-"""``(chordwise, spanwise, steps_per_cycle)`` of the convergence table: refinement at a fixed
-wake ratio U dt / (c / chordwise) of 0.8 (the first three, with 6 chordwise panels at 40 steps
-per cycle), of 0.4 (the next two), 0.2, and the spanwise panels alone."""
+CONVERGENCE_MESHES = ((6, 12, 80), (12, 12, 80), (24, 12, 80), (12, 12, 40), (12, 12, 160),
+                      (12, 6, 80), (12, 24, 80), (12, 12, 44), (24, 24, 160))
+"""``(chordwise, spanwise, steps_per_cycle)`` of the convergence table: the chordwise panels
+alone (6, 12, 24 at 80 steps per cycle), the time step alone (40, 80, 160 at 12 panels), the
+spanwise panels alone (6, 12, 24), the case defaults on the paper's motion (12 x 12 panels,
+``U dt = c / 8``: 44 steps per cycle) and the finest run."""
 
 
 def lattice_convergence(aspect_ratio: float = 2.0,
                         meshes: Sequence[tuple[int, int, int]] = CONVERGENCE_MESHES,
-                        cycles: int = 4) -> tuple[LatticeRow, ...]:
+                        cycles: int = 4,
+                        shed_fraction: float | None = SHED_FRACTION) -> tuple[LatticeRow, ...]:
     """The convergence table of one fin: a :class:`LatticeRow` for each ``(chordwise,
     spanwise, steps_per_cycle)`` of ``meshes``."""
-    return tuple(lattice_coefficients(aspect_ratio, nc, ns, n, cycles) for nc, ns, n in meshes)
+    return tuple(lattice_coefficients(aspect_ratio, nc, ns, n, cycles, shed_fraction=shed_fraction)
+                 for nc, ns, n in meshes)
 
 
 def panel_run(aspect_ratio: float, chordwise: int, steps_per_cycle: int,

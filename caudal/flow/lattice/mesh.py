@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 from caudal.flow.lattice.kernels import ring_velocities
 from caudal.flow.planform import Planform
 
-__all__ = ["COLLOCATION_RULES", "Lattice", "build_lattice"]
+__all__ = ["COLLOCATION_RULES", "Lattice", "build_lattice", "with_wake_start"]
 
 COLLOCATION_RULES = ("angular", "midpoint")
 """Where across a panel's span its collocation point lies (module notes)."""
@@ -57,6 +57,11 @@ class Lattice:
         Unique bound segments' end points [m]; ``leg_plus``/``leg_minus`` the rings whose
         circulation each carries with + and - (-1: none); ``leg_te`` the trailing-edge column
         of a segment shared with the newest wake ring (-1: none).
+    collocation_rule : str
+        The rule of :data:`COLLOCATION_RULES` the points follow.
+    wake_start : float or None
+        How far [m] behind the trailing edge the trailing-edge rings' back legs lie (where
+        the wake starts); None: a quarter of the local panel (the steady lattice's rule).
     """
 
     planform: Planform
@@ -72,6 +77,8 @@ class Lattice:
     leg_plus: IntArray
     leg_minus: IntArray
     leg_te: IntArray
+    collocation_rule: str = "angular"
+    wake_start: float | None = None
 
     @property
     def rings(self) -> int:
@@ -104,7 +111,7 @@ def _surface(planform: Planform, pivot: float, xi: FloatArray, z: FloatArray) ->
 
 
 def build_lattice(planform: Planform, pivot: float, chordwise: int, spanwise: int,
-                  collocation: str = "angular") -> Lattice:
+                  collocation: str = "angular", wake_start: float | None = None) -> Lattice:
     """The ring lattice of a fin (module notes).
 
     Parameters
@@ -116,14 +123,22 @@ def build_lattice(planform: Planform, pivot: float, chordwise: int, spanwise: in
         Panels along the chord (>= 1) and the span (>= 2).
     collocation : {"angular", "midpoint"}
         Where across each panel's span its collocation point lies (module notes).
+    wake_start : float or None
+        Distance [m] (>= 0) behind the trailing edge of the trailing-edge rings' back legs,
+        along the chord; None: a quarter of the local panel (module notes).
     """
     if chordwise < 1 or spanwise < 2:
         raise ValueError("a lattice needs at least 1 chordwise and 2 spanwise panels")
     if collocation not in COLLOCATION_RULES:
         raise ValueError(f"collocation must be one of {COLLOCATION_RULES}, not {collocation!r}")
+    if wake_start is not None and not wake_start >= 0:
+        raise ValueError(f"wake_start must be >= 0 [m], not {wake_start!r}")
     nc, ns = chordwise, spanwise
     z = -0.5 * planform.span * np.cos(np.pi * np.arange(ns + 1) / ns)
     grid = _surface(planform, pivot, (np.arange(nc + 1) + 0.25) / nc, z)
+    if wake_start is not None:
+        grid[-1] = _surface(planform, pivot, np.ones(1), z)[0]
+        grid[-1, :, 0] -= wake_start
     panels = _surface(planform, pivot, np.arange(nc + 1) / nc, z)
     three_quarter = _surface(planform, pivot, (np.arange(nc) + 0.75) / nc, z)
     if collocation == "angular":
@@ -137,17 +152,27 @@ def build_lattice(planform: Planform, pivot: float, chordwise: int, spanwise: in
     center = 0.25 * (panels[:-1, :-1] + panels[:-1, 1:] + panels[1:, :-1] + panels[1:, 1:])
     normal = np.zeros((nc * ns, 3))
     normal[:, 1] = 1.0
-    legs, plus, minus, te = _segments(grid)
+    legs, plus, minus, te = _segments(grid, wake_start is None)
     return Lattice(planform, pivot, nc, ns, grid, points.reshape(-1, 3), normal,
-                   area.reshape(-1, 3), center.reshape(-1, 3), legs, plus, minus, te)
+                   area.reshape(-1, 3), center.reshape(-1, 3), legs, plus, minus, te,
+                   collocation, None if wake_start is None else float(wake_start))
 
 
-def _segments(grid: FloatArray) -> tuple[FloatArray, IntArray, IntArray, IntArray]:
+def with_wake_start(lattice: Lattice, wake_start: float | None) -> Lattice:
+    """The same fin with its trailing-edge rings' back legs ``wake_start`` [m] behind the
+    trailing edge (:func:`build_lattice`)."""
+    return build_lattice(lattice.planform, lattice.pivot, lattice.chordwise, lattice.spanwise,
+                         lattice.collocation_rule, wake_start)
+
+
+def _segments(grid: FloatArray, back_legs: bool = True
+              ) -> tuple[FloatArray, IntArray, IntArray, IntArray]:
     """The unique segments of a ring grid and the rings whose circulations they carry (the
-    traversal of :mod:`caudal.flow.lattice.kernels`)."""
+    traversal of :mod:`caudal.flow.lattice.kernels`); ``back_legs``: with the trailing-edge
+    rings' back legs (which the newest wake ring shares)."""
     nc, ns = grid.shape[0] - 1, grid.shape[1] - 1
     legs, plus, minus, te = [], [], [], []
-    for i in range(nc + 1):  # spanwise, +z: the back leg of ring (i-1, j), the front of (i, j)
+    for i in range(nc + 1 if back_legs else nc):  # spanwise, +z: the back leg of ring (i-1, j), the front of (i, j)
         for j in range(ns):
             legs.append((grid[i, j], grid[i, j + 1]))
             plus.append((i - 1) * ns + j if i > 0 else -1)

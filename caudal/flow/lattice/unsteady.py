@@ -6,7 +6,11 @@ foil does (:mod:`caudal.flow.kinematics`, docs/conventions.md): the pivot advanc
 +X and sways by ``h(t)`` in Y, the fin yaws by ``theta(t)`` about the spanwise axis through the
 pivot, the fluid at rest at infinity. The wake's corners stay where they are shed (convected
 with the free stream, no roll-up); each wake ring keeps the circulation its trailing-edge ring
-had when it was shed. The influence matrix is the same at every step (the fin is rigid in its
+had when it was shed. The wake starts :data:`SHED_FRACTION` of the step's travel ``U dt``
+behind the trailing edge (the trailing-edge rings' back legs, rebuilt for the time step by
+:func:`caudal.flow.lattice.mesh.with_wake_start`); those legs belong to the wake, so they carry
+no force, and the newest ring's ``-rho dGamma/dt A`` is taken over its whole area (the rate of
+its impulse). The influence matrix is the same at every step (the fin is rigid in its
 own frame), so it is inverted once; each step solves only its right-hand side, all inside
 :func:`caudal.flow.lattice.kernels.march`.
 """
@@ -20,11 +24,18 @@ from numpy.typing import NDArray
 
 from caudal.flow.kinematics import Motion
 from caudal.flow.lattice.kernels import march
-from caudal.flow.lattice.mesh import Lattice
+from caudal.flow.lattice.mesh import Lattice, with_wake_start
 
-__all__ = ["LatticeRun", "simulate_lattice"]
+__all__ = ["LatticeRun", "SHED_FRACTION", "simulate_lattice"]
 
 FloatArray = NDArray[np.float64]
+
+SHED_FRACTION = 0.35
+"""Where the wake starts: the trailing-edge rings' back legs lie this fraction of the distance
+``U dt`` travelled in a step behind the trailing edge (Katz and Plotkin, sec. 13.12, advise 0.2
+to 0.3). It sets the error in the time step: on the paper's motion at 6-12 chordwise panels
+0.25 approaches the limit from below, 0.45 from above, and 0.35 is within 1 % of it from 40 to
+320 steps per cycle (docs/theory.md, section 11)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +70,8 @@ class LatticeRun:
 
 
 def simulate_lattice(lattice: Lattice, motion: Motion, speed: float, density: float,
-                     time_step: float, steps: int) -> LatticeRun:
+                     time_step: float, steps: int,
+                     shed_fraction: float | None = SHED_FRACTION) -> LatticeRun:
     """March the fin of ``lattice`` through ``motion`` (module notes).
 
     Parameters
@@ -73,9 +85,18 @@ def simulate_lattice(lattice: Lattice, motion: Motion, speed: float, density: fl
         dt [s] (> 0); the instants are ``0, dt, ..., (steps - 1) dt``.
     steps : int
         Number of instants (>= 2).
+    shed_fraction : float or None
+        Where the wake starts behind the trailing edge, as a fraction of ``U dt``
+        (:data:`SHED_FRACTION`); None keeps ``lattice`` as built (the trailing-edge rings a
+        quarter panel long behind the trailing edge, the earlier rule, whose answer depends
+        on ``U dt`` over the panel's length).
     """
     if not (speed > 0 and density > 0 and time_step > 0 and steps >= 2):
         raise ValueError("speed, density and time step must be > 0 and steps >= 2")
+    if shed_fraction is not None and not 0 < shed_fraction <= 1:
+        raise ValueError(f"shed_fraction must be in (0, 1], not {shed_fraction!r}")
+    if shed_fraction is not None:
+        lattice = with_wake_start(lattice, shed_fraction * speed * time_step)
     t = np.arange(steps, dtype=np.float64) * float(time_step)
     state = motion.state(t)
     matrix = lattice.influence()
