@@ -1,6 +1,6 @@
-"""The vortex lattice's convergence on the paper's motion (caudal.validation.lattice): the
-order of its convergence when panels and time step are refined together, and PteraSoftware's
-runs read back from the package data."""
+"""The vortex lattice's convergence on the paper's motion (caudal.validation.lattice): the time
+step alone, the chordwise panels alone, the AR 20 fin against the lifting line on the same
+flat section, and PteraSoftware's runs read back from the package data."""
 
 from __future__ import annotations
 
@@ -11,16 +11,45 @@ from caudal.validation.lattice import lattice_coefficients, lattice_convergence,
 
 
 @pytest.mark.slow
-def test_refinement_at_a_fixed_wake_ratio_converges_at_first_order() -> None:
-    """Chordwise panels and steps per cycle doubled together (the shed ring's length over a
-    panel's fixed at 0.8): each change of C_T and C_P at most 0.65 of the one before (first
-    order tends to 1/2), so that the table's extrapolated limit is a limit (AR 2, 8 spanwise
-    panels, 3 -> 6 -> 12 chordwise)."""
-    rows = lattice_convergence(2.0, ((3, 8, 20), (6, 8, 40), (12, 8, 80)))
-    assert all(r.wake_ratio == pytest.approx(rows[0].wake_ratio) for r in rows)
+def test_the_time_step_alone_moves_the_answer_by_less_than_one_percent() -> None:
+    """With the wake started 0.35 U dt behind the trailing edge, 40, 44 (the case's default
+    step, U dt = c / 8), 80 and 160 steps per cycle at 6 chordwise panels give C_T and C_P
+    within 1 % of the 160-step run (AR 2, 8 spanwise panels); the earlier rule (the wake a
+    quarter panel behind) moves C_T by more than 10 % over the same steps."""
+    rows = lattice_convergence(2.0, ((6, 8, 40), (6, 8, 44), (6, 8, 80), (6, 8, 160)))
+    for name in ("C_T", "C_P"):
+        finest = getattr(rows[-1], name)
+        assert all(getattr(r, name) == pytest.approx(finest, rel=0.01) for r in rows[:-1])
+    coarse, fine = (lattice_coefficients(2.0, 6, 8, n, shed_fraction=None) for n in (40, 160))
+    assert fine.C_T > 1.1 * coarse.C_T
+
+
+@pytest.mark.slow
+def test_chordwise_refinement_alone_converges_at_first_order() -> None:
+    """Chordwise panels doubled at a fixed time step (4 -> 8 -> 16, 40 steps per cycle, AR 2):
+    each change of C_T and C_P between 0.3 and 0.7 of the one before (first order: 1/2), so
+    that the table's extrapolated limit is a limit."""
+    rows = lattice_convergence(2.0, ((4, 8, 40), (8, 8, 40), (16, 8, 40)))
     for name in ("C_T", "C_P"):
         a, b, c = (getattr(r, name) for r in rows)
-        assert abs(c - b) < 0.65 * abs(b - a)
+        assert 0.3 * abs(b - a) < abs(c - b) < 0.7 * abs(b - a)
+
+
+@pytest.mark.slow
+def test_high_aspect_ratio_fin_matches_the_lifting_line() -> None:
+    """AR 20 on the paper's motion: the lattice's chordwise limit (Richardson from 6 and 12
+    panels, 16 spanwise, 44 steps per cycle) within 3 % of caudal's lifting line on a flat
+    section (foil.thickness = 0, the same thin fin), C_T and C_P (0.7 % and 0.5 % above it;
+    the lifting line is itself 0.9 % and 1.1 % below the 2-D flat plate)."""
+    coarse, fine = (lattice_coefficients(20.0, nc, 16, 44) for nc in (6, 12))
+    chord = float(paper_case(0.3).foil.chord)
+    from caudal.simulation import HarmonicMetrics, simulate
+    result = simulate(paper_case(0.3, {"foil.span": 20 * chord, "foil.thickness": 0.0,
+                                       "physics.finite_span": "lifting_line"}))
+    assert isinstance(result.metrics, HarmonicMetrics)
+    for name in ("C_T", "C_P"):
+        limit = 2 * getattr(fine, name) - getattr(coarse, name)
+        assert limit == pytest.approx(getattr(result.metrics, name), rel=0.03)
 
 
 def test_a_row_reports_its_discretisation() -> None:

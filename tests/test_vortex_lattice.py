@@ -139,15 +139,32 @@ def test_angular_collocation_is_the_converged_limit(aspect_ratio: float) -> None
     assert limit == pytest.approx(angular, rel=2e-3)
 
 
+def _helmbold(aspect_ratio: float) -> float:
+    """Helmbold's lift slope [1/rad], a = 2 pi AR / (2 + sqrt(AR^2 + 4)) (elliptic loading)."""
+    return 2 * math.pi * aspect_ratio / (2 + math.sqrt(aspect_ratio**2 + 4))
+
+
 @pytest.mark.parametrize("aspect_ratio", [0.5, 1.0])
-def test_steady_lift_slope_matches_helmbold_at_low_aspect_ratio(aspect_ratio: float) -> None:
-    """Helmbold's low-aspect-ratio formula, a = a0 / (sqrt(1 + k^2) + k), k = a0 / (pi AR),
-    within 3 % for rectangular fins of AR 1 and below (converged lattice). At AR 1.5 and 2
-    the converged rectangular fin is 3.5 % and 5 % below it (the formula is built on elliptic
-    loading); at 12 x 24 panels the midpoint rule's +4 % error hid that."""
-    k = 2 * math.pi / (math.pi * aspect_ratio)
-    helmbold = 2 * math.pi / (math.sqrt(1 + k * k) + k)
-    assert _slope(aspect_ratio) == pytest.approx(helmbold, rel=0.03)
+def test_rectangular_lift_slope_matches_helmbold_at_low_aspect_ratio(aspect_ratio: float) -> None:
+    """Helmbold's formula within 3 % for rectangular fins of AR 1 and below (converged
+    lattice), where the planform matters little. At AR 1.5, 2, 4 and 8 the converged
+    rectangular fin is 3.5 %, 5 %, 7 % and 6.5 % below it: the formula rests on elliptic
+    loading (docs/theory.md, section 11)."""
+    assert _slope(aspect_ratio) == pytest.approx(_helmbold(aspect_ratio), rel=0.03)
+
+
+@pytest.mark.parametrize("aspect_ratio", [1.5, 2.0, 4.0, 8.0])
+def test_elliptic_lift_slope_matches_helmbold(aspect_ratio: float) -> None:
+    """The elliptic fin, whose loading Helmbold's formula assumes: within 3 % of it from AR
+    1.5 to 8 (12 x 48 panels; +2.3 %, -0.8 %, -2.9 %, -2.2 %)."""
+    slope = _slope(aspect_ratio, ns=48, shape="elliptic")
+    assert slope == pytest.approx(_helmbold(aspect_ratio), rel=0.03)
+
+
+@pytest.mark.xfail(strict=True, reason="the elliptic lattice is +5.6 % above Helmbold at AR 1 "
+                   "and does not settle with the spanwise panels (docs/theory.md, section 11)")
+def test_elliptic_lift_slope_matches_helmbold_at_aspect_ratio_one() -> None:
+    assert _slope(1.0, ns=48, shape="elliptic") == pytest.approx(_helmbold(1.0), rel=0.03)
 
 
 def _efficiency(shape: str) -> float:

@@ -172,7 +172,8 @@ def _segments(grid: FloatArray, back_legs: bool = True
     rings' back legs (which the newest wake ring shares)."""
     nc, ns = grid.shape[0] - 1, grid.shape[1] - 1
     legs, plus, minus, te = [], [], [], []
-    for i in range(nc + 1 if back_legs else nc):  # spanwise, +z: the back leg of ring (i-1, j), the front of (i, j)
+    # spanwise, +z: the back leg of ring (i-1, j), the front of (i, j)
+    for i in range(nc + 1 if back_legs else nc):
         for j in range(ns):
             legs.append((grid[i, j], grid[i, j + 1]))
             plus.append((i - 1) * ns + j if i > 0 else -1)
