@@ -67,3 +67,15 @@ def test_panel_runs_are_read_from_the_package_data() -> None:
     assert spanwise == 8 and 0 < ct < cp
     with pytest.raises(ValueError, match="no PteraSoftware run"):
         panel_run(3.0, 6, 80)
+
+
+def test_the_convergence_table_has_a_row_per_mesh_and_a_column_pair_per_fin() -> None:
+    from caudal.pages.lattice import convergence_lines
+    meshes = ((2, 4, 20), (3, 4, 20))
+    fins = [lattice_convergence(ar, meshes, cycles=2) for ar in (2.0, 4.0)]
+    lines, figures = convergence_lines(fins)
+    assert len(lines) == 2 + len(meshes) and lines[0].count("C_T") == 2
+    assert f"{fins[1][1].C_P:.4f}" in lines[-1]
+    expected = max(abs(getattr(f[0], q) / getattr(f[1], q) - 1) for f in fins
+                   for q in ("C_T", "C_P"))
+    assert figures["lattice_default_error"] == pytest.approx(expected, rel=1e-12)

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from caudal.pages.lattice import lattice_part
 from caudal.validation.span import (
     panel_reference,
     panel_step_change,
@@ -210,7 +211,7 @@ def span_section() -> tuple[str, dict[str, float]]:
              "The model (docs/theory.md, section 10) against the steady and unsteady lifting-line "
              "theories it should reproduce, the 2-D limit, its own strips, and 3-D panels.", ""]
     figures: dict[str, float] = {}
-    for part in (_steady, _unsteady, _limits, _panels):
+    for part in (_steady, _unsteady, _limits, _panels, lattice_part):
         text, values = part()
         lines += text
         figures |= values
