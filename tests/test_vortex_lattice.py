@@ -13,7 +13,7 @@ import pytest
 
 from caudal.flow.kinematics import ImpulsiveStart
 from caudal.flow.lattice.kernels import grid_velocity, ring_velocities, wake_velocity
-from caudal.flow.lattice.mesh import build_lattice
+from caudal.flow.lattice.mesh import build_lattice, with_wake_start
 from caudal.flow.lattice.steady import steady_lattice
 from caudal.flow.lattice.unsteady import simulate_lattice
 from caudal.flow.planform import Planform
@@ -104,6 +104,29 @@ def test_lattice_lies_on_the_planform(shape: str, taper: float) -> None:
     assert spacing[0] < spacing[len(spacing) // 2] / 5  # cosine spacing: fine at the tips
     if shape == "rectangular":  # the rings are the panels shifted a quarter panel aft
         assert lattice.area[:, 1].sum() == pytest.approx(planform.area, rel=1e-12)
+
+
+def test_wake_start_moves_only_the_trailing_edge_rings_back_legs() -> None:
+    """``wake_start`` puts the last row of corners that far behind the trailing edge, keeps
+    every other row and the collocation points, and leaves those legs out of the bound
+    segments (they belong to the wake); the steady lattice, whose back legs carry no strength,
+    moves only by where its wake (along the stream, at alpha to the chord) leaves the chord's
+    line, 0.04 chords further aft: less than 0.1 %."""
+    planform = Planform(0.3, CHORD, "elliptic")
+    base = build_lattice(planform, 1 / 3, 4, 8)
+    moved = with_wake_start(base, 0.004)
+    chord = planform.chord(base.grid[-1, :, 2])
+    np.testing.assert_allclose(moved.grid[-1, :, 0], -2 / 3 * chord - 0.004, atol=1e-15)
+    np.testing.assert_array_equal(moved.grid[:-1], base.grid[:-1])
+    np.testing.assert_array_equal(moved.collocation, base.collocation)
+    assert len(moved.legs) == len(base.legs) - base.spanwise and np.all(moved.leg_te < 0)
+    alpha = math.radians(3)
+    assert steady_lattice(moved, alpha).lift_coefficient == pytest.approx(
+        steady_lattice(base, alpha).lift_coefficient, rel=1e-3)
+    with pytest.raises(ValueError, match="wake_start"):
+        with_wake_start(base, -1e-3)
+    with pytest.raises(ValueError, match="shed_fraction"):
+        simulate_lattice(base, ImpulsiveStart(alpha), 0.4, 1000.0, 0.01, 3, shed_fraction=0.0)
 
 
 def _steady_panels() -> list[tuple[float, float]]:

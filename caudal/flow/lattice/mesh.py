@@ -6,8 +6,9 @@ fraction ``b*`` of every local chord behind its leading edge (as the lifting lin
 Chordwise panels are uniform; spanwise panel edges are cosine-spaced across the whole span,
 ``z_j = -(b/2) cos(pi j / n_s)``, so that the panels shrink towards both tips where the load
 falls to zero. Each ring lies a quarter panel aft of its panel (its front leg on the panel's
-quarter line, the last row's back leg a quarter panel behind the trailing edge) and its
-collocation point is on the panel's three-quarter line (Katz and Plotkin, sec. 12.3).
+quarter line, the last row's back leg a quarter panel behind the trailing edge, or
+``wake_start`` behind it, where the unsteady march starts its wake) and its collocation point
+is on the panel's three-quarter line (Katz and Plotkin, sec. 12.3).
 
 Across the span the collocation point sits by default at the panel's *angular* midpoint,
 ``z = -(b/2) cos(pi (j + 1/2) / n_s)`` (the rule that goes with cosine spacing, as Multhopp's
