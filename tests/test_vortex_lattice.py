@@ -13,7 +13,7 @@ import pytest
 
 from caudal.flow.kinematics import ImpulsiveStart
 from caudal.flow.lattice.kernels import grid_velocity, ring_velocities, wake_velocity
-from caudal.flow.lattice.mesh import build_lattice
+from caudal.flow.lattice.mesh import build_lattice, with_wake_start
 from caudal.flow.lattice.steady import steady_lattice
 from caudal.flow.lattice.unsteady import simulate_lattice
 from caudal.flow.planform import Planform
@@ -106,6 +106,29 @@ def test_lattice_lies_on_the_planform(shape: str, taper: float) -> None:
         assert lattice.area[:, 1].sum() == pytest.approx(planform.area, rel=1e-12)
 
 
+def test_wake_start_moves_only_the_trailing_edge_rings_back_legs() -> None:
+    """``wake_start`` puts the last row of corners that far behind the trailing edge, keeps
+    every other row and the collocation points, and leaves those legs out of the bound
+    segments (they belong to the wake); the steady lattice, whose back legs carry no strength,
+    moves only by where its wake (along the stream, at alpha to the chord) leaves the chord's
+    line, 0.04 chords further aft: less than 0.1 %."""
+    planform = Planform(0.3, CHORD, "elliptic")
+    base = build_lattice(planform, 1 / 3, 4, 8)
+    moved = with_wake_start(base, 0.004)
+    chord = planform.chord(base.grid[-1, :, 2])
+    np.testing.assert_allclose(moved.grid[-1, :, 0], -2 / 3 * chord - 0.004, atol=1e-15)
+    np.testing.assert_array_equal(moved.grid[:-1], base.grid[:-1])
+    np.testing.assert_array_equal(moved.collocation, base.collocation)
+    assert len(moved.legs) == len(base.legs) - base.spanwise and np.all(moved.leg_te < 0)
+    alpha = math.radians(3)
+    assert steady_lattice(moved, alpha).lift_coefficient == pytest.approx(
+        steady_lattice(base, alpha).lift_coefficient, rel=1e-3)
+    with pytest.raises(ValueError, match="wake_start"):
+        with_wake_start(base, -1e-3)
+    with pytest.raises(ValueError, match="shed_fraction"):
+        simulate_lattice(base, ImpulsiveStart(alpha), 0.4, 1000.0, 0.01, 3, shed_fraction=0.0)
+
+
 def _steady_panels() -> list[tuple[float, float]]:
     text = resources.files("caudal").joinpath("data/pterasoftware/steady.csv").read_text()
     return [(float(r["aspect_ratio"]), float(r["lift_slope_alpha2"]))
@@ -139,15 +162,32 @@ def test_angular_collocation_is_the_converged_limit(aspect_ratio: float) -> None
     assert limit == pytest.approx(angular, rel=2e-3)
 
 
+def _helmbold(aspect_ratio: float) -> float:
+    """Helmbold's lift slope [1/rad], a = 2 pi AR / (2 + sqrt(AR^2 + 4)) (elliptic loading)."""
+    return 2 * math.pi * aspect_ratio / (2 + math.sqrt(aspect_ratio**2 + 4))
+
+
 @pytest.mark.parametrize("aspect_ratio", [0.5, 1.0])
-def test_steady_lift_slope_matches_helmbold_at_low_aspect_ratio(aspect_ratio: float) -> None:
-    """Helmbold's low-aspect-ratio formula, a = a0 / (sqrt(1 + k^2) + k), k = a0 / (pi AR),
-    within 3 % for rectangular fins of AR 1 and below (converged lattice). At AR 1.5 and 2
-    the converged rectangular fin is 3.5 % and 5 % below it (the formula is built on elliptic
-    loading); at 12 x 24 panels the midpoint rule's +4 % error hid that."""
-    k = 2 * math.pi / (math.pi * aspect_ratio)
-    helmbold = 2 * math.pi / (math.sqrt(1 + k * k) + k)
-    assert _slope(aspect_ratio) == pytest.approx(helmbold, rel=0.03)
+def test_rectangular_lift_slope_matches_helmbold_at_low_aspect_ratio(aspect_ratio: float) -> None:
+    """Helmbold's formula within 3 % for rectangular fins of AR 1 and below (converged
+    lattice), where the planform matters little. At AR 1.5, 2, 4 and 8 the converged
+    rectangular fin is 3.5 %, 5 %, 7 % and 6.5 % below it: the formula rests on elliptic
+    loading (docs/theory.md, section 11)."""
+    assert _slope(aspect_ratio) == pytest.approx(_helmbold(aspect_ratio), rel=0.03)
+
+
+@pytest.mark.parametrize("aspect_ratio", [1.5, 2.0, 4.0, 8.0])
+def test_elliptic_lift_slope_matches_helmbold(aspect_ratio: float) -> None:
+    """The elliptic fin, whose loading Helmbold's formula assumes: within 3 % of it from AR
+    1.5 to 8 (12 x 48 panels; +2.3 %, -0.8 %, -2.9 %, -2.2 %)."""
+    slope = _slope(aspect_ratio, ns=48, shape="elliptic")
+    assert slope == pytest.approx(_helmbold(aspect_ratio), rel=0.03)
+
+
+@pytest.mark.xfail(strict=True, reason="the elliptic lattice is +5.6 % above Helmbold at AR 1 "
+                   "and does not settle with the spanwise panels (docs/theory.md, section 11)")
+def test_elliptic_lift_slope_matches_helmbold_at_aspect_ratio_one() -> None:
+    assert _slope(1.0, ns=48, shape="elliptic") == pytest.approx(_helmbold(1.0), rel=0.03)
 
 
 def _efficiency(shape: str) -> float:
@@ -209,7 +249,7 @@ def test_a_fin_case_runs_through_the_lattice() -> None:
     lattice = build_lattice(Planform(2 * CHORD, CHORD), 1 / 3, 3, 8)
     dt, steps = lattice_steps(case, CHORD)  # type: ignore[arg-type]
     per_cycle = round(1 / motion.frequency / dt)
-    assert steps == 3 * per_cycle and dt * 0.4 <= 0.8 * CHORD / 3 * (1 + 1e-12)
+    assert steps == 3 * per_cycle and dt * 0.4 <= 0.125 * CHORD * (1 + 1e-12)
     run = simulate_lattice(lattice, motion, 0.4, 1000.0, dt, steps + 1)
     q = 0.5 * 1000.0 * 0.4**2 * lattice.planform.area
     assert result.metrics.C_T == pytest.approx(
