@@ -72,7 +72,8 @@ def _energy(case: Any, per_cycle: int | None = None) -> dict[str, float]:
 SWAY = {"mode": "free", "parallel_stiffness": 20.0, "damping": 0.5}
 FREE = {"series yaw": ({"h0": 0.01}, {"yaw": SERIES}, {}),
         "parallel yaw": ({"h0": 0.01}, {"yaw": PARALLEL}, {}),
-        "sway": ({"theta0_deg": 10.0}, {"sway": SWAY}, {"cycles": 8, "chordwise_panels": 8})}
+        "sway": ({"theta0_deg": 10.0}, {"sway": SWAY},
+                  {"cycles": 8, "chordwise_panels": 8, "lattice_ring_length": 0.0625})}
 
 
 @pytest.mark.parametrize("name", list(FREE))

@@ -174,6 +174,8 @@ class Numerics:
         Strips per half span of the lifting-line model.
     chordwise_panels, spanwise_panels : int
         Rings along the chord and across the span of the vortex lattice.
+    lattice_ring_length : float
+        The vortex lattice's time step as the ring it sheds over the mean chord, U dt / c.
     specified : tuple of (str, object)
         The ``[numerics]`` keys as the case gave them (defaults filled in).
     """
@@ -194,6 +196,7 @@ class Numerics:
     specified: Specified
     chordwise_panels: int = 12
     spanwise_panels: int = 12
+    lattice_ring_length: float = 0.125
 
 
 @dataclass(frozen=True)

@@ -315,6 +315,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
             'Vortex rings across the span of the vortex lattice (physics.finite_span = '
             '"vortex_lattice"; cosine spacing, fine at both tips).',
         ),
+        "lattice_ring_length": Key(
+            float,
+            0.125,
+            interval(0.01, 0.5),
+            "-",
+            'Length of the wake ring the vortex lattice sheds each step over the mean chord, '
+            'U dt / c: the lattice\'s time step (physics.finite_span = "vortex_lattice"; at '
+            'least 32 steps per cycle). 0.125 is within 1 % of the time-step limit '
+            '(docs/theory.md, section 11); a smaller one for a free joint whose energy balance '
+            'fails.',
+        ),
     },
     "physics": {
         "viscous_drag": Key(

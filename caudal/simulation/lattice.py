@@ -32,11 +32,12 @@ from caudal.simulation.span import FinRun
 __all__ = ["simulate_lattice_fin", "lattice_steps", "WAKE_LENGTH", "MIN_STEPS_PER_CYCLE"]
 
 WAKE_LENGTH = 0.125
-"""The lattice's time step: the ring shed each step is this fraction of the mean chord long
-(``U dt = WAKE_LENGTH c``). With the wake started a fraction of ``U dt`` behind the trailing
-edge (:data:`caudal.flow.lattice.unsteady.SHED_FRACTION`) the answer no longer depends on the
-shed ring's length over a panel's; at this step it is within 1 % of its limit in the time
-step (docs/theory.md, section 11)."""
+"""The default of ``numerics.lattice_ring_length``, the lattice's time step: the ring shed each
+step is this fraction of the mean chord long (``U dt = WAKE_LENGTH c``). With the wake started
+a fraction of ``U dt`` behind the trailing edge
+(:data:`caudal.flow.lattice.unsteady.SHED_FRACTION`) the answer no longer depends on the shed
+ring's length over a panel's; at this step it is within 1 % of its limit in the time step
+(docs/theory.md, section 11)."""
 
 MIN_STEPS_PER_CYCLE = 32
 """Fewest lattice steps per motion cycle (a fast, short fin would otherwise get too few for the
@@ -45,13 +46,15 @@ cycle's loads and the drives' derivatives)."""
 
 def lattice_steps(case: Case, mean_chord: float) -> tuple[float, int]:
     """The lattice's time step [s] and number of steps for ``case``: harmonic motion takes
-    :data:`WAKE_LENGTH` (at least :data:`MIN_STEPS_PER_CYCLE` steps per cycle) over the case's
-    cycles; an impulsive start the case's own step."""
+    ``numerics.lattice_ring_length`` (default :data:`WAKE_LENGTH`; at least
+    :data:`MIN_STEPS_PER_CYCLE` steps per cycle) over the case's cycles; an impulsive start the
+    case's own step."""
     motion, n = case.motion, case.numerics
     if not isinstance(motion, HarmonicMotion) or n.cycles is None:
         return n.time_step, n.steps
     per_cycle = max(MIN_STEPS_PER_CYCLE,
-                    int(np.ceil(motion.period * case.fluid.speed / (WAKE_LENGTH * mean_chord))))
+                    int(np.ceil(motion.period * case.fluid.speed
+                                / (n.lattice_ring_length * mean_chord))))
     return motion.period / per_cycle, int(n.cycles) * per_cycle
 
 

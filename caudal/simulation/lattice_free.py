@@ -34,15 +34,14 @@ __all__ = ["simulate_free_lattice_fin", "lattice_hint"]
 def lattice_hint(case: Case) -> str:
     """What to change when a lattice fin's free joint diverges or does not settle: a yaw
     spring softer than the water's static moment (:func:`caudal.simulation.free.spring_hint`),
-    else the lattice's time step, which is a fixed fraction of a chordwise panel."""
+    else the lattice's time step (``numerics.lattice_ring_length``)."""
     spring = spring_hint(case)
     if spring is not None:
         return spring
     return (f"the springs hold the fin statically, so the likely cause is a time step too coarse "
-            f"for the coupled response: the lattice's step is a fixed fraction of a chordwise "
-            f"panel, so use more chordwise panels (numerics.chordwise_panels, now "
-            f"{case.numerics.chordwise_panels}) or more cycles; if that does not help, add "
-            "damping")
+            f"for the coupled response: shorten the lattice's step (numerics.lattice_ring_length, "
+            f"now {case.numerics.lattice_ring_length:g} of the chord per step) or add cycles; if "
+            "that does not help, add damping")
 
 
 def run_free_lattice(case: Case, progress: Callable[[float], None] | None = None
@@ -84,8 +83,9 @@ def simulate_free_lattice_fin(case: Case, progress: Callable[[float], None] | No
         raise DivergenceError(f"{exc}; {lattice_hint(case)}") from None
     terms = last_cycle_energy(flow, np.vstack([flow.force_y, flow.moment]), coupled,
                               (res.actuator_position, res.actuator_velocity), motion.period)
-    residual = check_energy(terms, "use more chordwise panels (numerics.chordwise_panels: the "
-                                   "lattice's time step is a fixed fraction of a panel)")
+    residual = check_energy(terms, "shorten the lattice's time step (numerics."
+                                   "lattice_ring_length, now "
+                                   f"{case.numerics.lattice_ring_length:g})")
     checks = {"power_balance": power_balance(case, flow)}
     try:
         check_value("power_balance", checks["power_balance"])

@@ -54,8 +54,8 @@ from caudal.flow.lattice.kernels import (
     _rotate,
     wake_velocity,
 )
-from caudal.flow.lattice.mesh import Lattice
-from caudal.flow.lattice.unsteady import LatticeRun
+from caudal.flow.lattice.mesh import Lattice, with_wake_start
+from caudal.flow.lattice.unsteady import SHED_FRACTION, LatticeRun
 
 __all__ = ["LatticeCoupledResult", "simulate_lattice_coupled"]
 
@@ -370,7 +370,8 @@ def _start(lattice: Lattice, state: MotionState, speed: float, density: float,
 
 def simulate_lattice_coupled(lattice: Lattice, state: MotionState, speed: float,
                              density: float, time_step: float, coupled: CoupledSettings,
-                             progress: Callable[[float], None] | None = None
+                             progress: Callable[[float], None] | None = None,
+                             shed_fraction: float | None = SHED_FRACTION
                              ) -> LatticeCoupledResult:
     """March the fin of ``lattice`` whose free joints move with the flow (module notes).
 
@@ -389,6 +390,10 @@ def simulate_lattice_coupled(lattice: Lattice, state: MotionState, speed: float,
         about the pivot, [m]) and its free joints, springs and damper the whole fin's.
     progress : callable, optional
         Called with the fraction of steps done.
+    shed_fraction : float or None
+        Where the wake starts behind the trailing edge, as a fraction of ``U dt``, as in
+        :func:`caudal.flow.lattice.unsteady.simulate_lattice` (None keeps ``lattice`` as
+        built).
 
     Raises
     ------
@@ -402,6 +407,10 @@ def simulate_lattice_coupled(lattice: Lattice, state: MotionState, speed: float,
     n = state.heave.size
     if not (speed > 0 and density > 0 and time_step > 0 and n >= 2):
         raise ValueError("speed, density and time step must be > 0 and the instants >= 2")
+    if shed_fraction is not None and not 0 < shed_fraction <= 1:
+        raise ValueError(f"shed_fraction must be in (0, 1], not {shed_fraction!r}")
+    if shed_fraction is not None:
+        lattice = with_wake_start(lattice, shed_fraction * speed * time_step)
     mr = _start(lattice, state, speed, density, time_step, coupled)
     iterations = np.zeros(n, dtype=np.int64)
     every = max(1, n // 100)
