@@ -95,3 +95,24 @@ def test_a_lattice_design_confirms_its_best_case(tmp_path: Path) -> None:
     again = simulate(load_case(out / "best" / "case.toml")).summary()
     assert again["efficiency"] == pytest.approx(summary["efficiency"], rel=1e-9)
     assert summary["efficiency"] == pytest.approx(outcome.confirmed[0], rel=1e-12)
+
+
+@pytest.mark.parametrize(("span", "model", "points_to_lattice"),
+                         [(0.14, "lifting_line", True), (0.35, "lifting_line", False),
+                          (0.14, "vortex_lattice", False)])
+def test_a_short_lifting_line_fin_is_told_of_the_lattice(span: float, model: str,
+                                                        points_to_lattice: bool) -> None:
+    """Below aspect ratio 3 (a 0.07 m chord on a 0.14 m span: AR 2) the run's note on the fin
+    says the lifting line brackets the panels and names the lattice; at AR 5, or on the
+    lattice itself, it does not."""
+    from types import SimpleNamespace
+
+    from caudal.flow.planform import Planform
+    from caudal.simulation.run import LOW_ASPECT_RATIO, _span_note
+
+    case = case_from_dict({"foil": {"chord": 0.07, "span": span}})
+    fin = SimpleNamespace(planform=Planform(span, 0.07), model=model)
+    note = _span_note(case, fin)  # type: ignore[arg-type]
+    assert (fin.planform.aspect_ratio < LOW_ASPECT_RATIO) == (span < 0.21)
+    assert ('finite_span = "vortex_lattice"' in note) == points_to_lattice
+    assert ("brackets" in note or "lie between the two" in note) == points_to_lattice

@@ -183,7 +183,8 @@ def _span_note(case: Case, fin: FinRun | None) -> str:
 
 LOW_ASPECT_RATIO = 3.0
 """Below this aspect ratio the lifting line's two rules for where the 3-D correction is taken
-bracket the 3-D panels rather than agree with them (docs/validation.md, section 8.4)."""
+bracket the 3-D panels rather than agree with them (docs/validation.md, section 8.4), and the
+vortex lattice is the model of the fin (docs/theory.md, section 11)."""
 
 
 def _low_aspect_text(case: Case, fin: FinRun) -> str:
@@ -198,7 +199,9 @@ def _low_aspect_text(case: Case, fin: FinRun) -> str:
            "gives the upper one")
     return (f". Aspect ratio {ar:.3g} < {LOW_ASPECT_RATIO:g}: the lifting line's 3-D "
             f"correction is not small here, and this run (span_control = \"{rule}\") is {end}; "
-            "the 3-D panels lie between the two (docs/validation.md, section 8.4)")
+            "the 3-D panels lie between the two (docs/validation.md, section 8.4). "
+            "physics.finite_span = \"vortex_lattice\" models the fin's surface (within 5 % of "
+            "the panels' thrust ratio at aspect ratio 2; docs/theory.md, section 11)")
 
 
 def _designs(case: Case, flow: FlowResult, inertial: tuple[FloatArray, FloatArray],
