@@ -129,8 +129,11 @@ def test_a_free_swimmer_through_simulate() -> None:
 def test_a_body_that_cannot_recoil_swims_like_the_clamped_robot(tmp_path: Path) -> None:
     """Through the CLI: sway and yaw added mass 1e4 times the fin's (held by the heading
     controller), the surge free: the mean speed is the clamped self-propelled speed within 1 %,
-    the battery power with recoil the clamped body's within 3 % (2.1 % measured at these coarse
-    32 steps per cycle, the free march's 46 cycles against the clamped run's 4; open)."""
+    and the battery power with recoil the clamped body's at that speed within 1 % (0.3 %
+    measured, the surge's 0.6 % oscillation and the two routes to the joints' loads). The
+    clamped twin marches as many cycles as the free body (47 here): against the case's 4
+    cycles the two differed by 2.1 %, the yaw load's first harmonic 22 % larger on the short
+    wake and its drive a parallel spring instead of a variable compliance (11 % apart)."""
     import tomli_w
 
     data = _case(added_sway=1e3, added_yaw=1e2, heading_period=0.5)
@@ -144,7 +147,8 @@ def test_a_body_that_cannot_recoil_swims_like_the_clamped_robot(tmp_path: Path) 
     summary = json.loads((tmp_path / "out" / "summary.json").read_text(encoding="utf-8"))
     table = summary["free_swimming"]
     assert table["mean_speed"] == pytest.approx(table["clamped_speed"], rel=0.01)
-    assert table["power"] == pytest.approx(table["clamped_power"], rel=0.03)
+    assert table["power"] == pytest.approx(table["clamped_power"], rel=0.01)
+    assert summary["numerics"]["cycles_run"] == table["cycles"]
     assert table["yaw_recoil"] < 1e-3 and math.isfinite(table["surge_amplitude"])
     assert summary["units"]["summary.json"]["free_swimming.mean_speed"] == "m/s"
     assert summary["units"]["timeseries.csv"]["body_surge"] == "m/s"

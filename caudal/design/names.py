@@ -9,8 +9,10 @@ self-propulsion table a self-propelled robot, and so on. :func:`check_output` re
 against the registry as :func:`caudal.design.spec.resolve_output` does against a table (the
 name, its dotted form with ``_``, or the one name ending in ``_<name>``) and refuses an unknown
 or ambiguous name, listing what it could mean, or a name the base case cannot make, saying what
-it needs. A name of a joint's drive scheme (``lateral_rigid_electrical_energy``) or of the case
-(``case_motion_h0``) is looked up with its context; the run's own resolution still applies.
+it needs. On a free-swimming robot a name both its battery table and its ``free_swimming``
+table hold (``range``) is the free body's (:func:`free_reading`). A name of a joint's drive
+scheme (``lateral_rigid_electrical_energy``) or of the case (``case_motion_h0``) is looked up
+with its context; the run's own resolution still applies.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from caudal.config.model import Case
 from caudal.errors import CaseError
 from caudal.quantities import JOINTS, QUANTITIES, quantity
 
-__all__ = ["check_output", "registered_outputs"]
+__all__ = ["check_output", "registered_outputs", "free_reading"]
 
 _TIMESERIES_ONLY = {"t", "h", "theta", "X", "Y", "M", "hdot", "thetadot", "te_y", "shed_gamma",
                     "leading_gamma", "lesp", "F_i", "M_i", "F_a", "M_a", "h_a", "theta_a",
@@ -36,6 +38,24 @@ def registered_outputs() -> list[str]:
     return sorted({name.replace(".", "_") for name in QUANTITIES
                    if name not in _TIMESERIES_ONLY and not name.startswith("P_")
                    and not name.startswith(("I_", "V_"))})
+
+
+def _free_swimming(case: Case) -> bool:
+    return case.robot is not None and case.robot.free_swimming
+
+
+def free_reading(flat: str, ends: list[str], free: bool) -> list[str]:
+    """The readings ``ends`` of the flattened name ``flat`` that a summary's group narrows: on
+    a free-swimming robot (``free``) a name both the battery table and the ``free_swimming``
+    table hold (``range``, ``endurance``, ``cost_of_transport``, ``energy_per_metre``) is the
+    free body's, with its recoil (``battery.range`` names the clamped twin's); without one it
+    is never the free body's."""
+    mine = f"free_swimming_{flat}"
+    if mine not in ends:
+        return ends
+    if not free:
+        return [n for n in ends if n != mine]
+    return [mine] if all(n in (mine, f"battery_{flat}") for n in ends) else ends
 
 
 _NEEDS: tuple[tuple[Callable[[str], bool], Callable[[Case], bool], str], ...] = (
@@ -53,6 +73,8 @@ _NEEDS: tuple[tuple[Callable[[str], bool], Callable[[Case], bool], str], ...] = 
     (lambda n: n.startswith("span_") or n in ("aspect_ratio", "planform_area", "thrust_per_span",
                                               "power_per_span"),
      lambda c: c.foil.span is not None, "a fin: foil.span"),
+    (lambda n: n.startswith("free_swimming_"), _free_swimming,
+     "a free-swimming robot: robot.free_swimming = true"),
     (lambda n: n.startswith(("realised_", "free_joints_")), lambda c: bool(c.joints),
      "a free joint: [joints.sway] or [joints.yaw] with mode = \"free\""),
     (lambda n: "electrical" in n.split("_") or n.startswith(tuple(f"{j}_best" for j in JOINTS)),
@@ -71,7 +93,7 @@ def _in_context(name: str) -> str:
     return name
 
 
-def _resolve(name: str, where: str, names: list[str]) -> str:
+def _resolve(name: str, where: str, names: list[str], free: bool = False) -> str:
     flat = name.replace(".", "_")
     if flat.startswith("case_"):
         return flat
@@ -83,7 +105,7 @@ def _resolve(name: str, where: str, names: list[str]) -> str:
             return flat
     except KeyError:
         pass
-    ends = [n for n in names if n.endswith("_" + flat)]
+    ends = free_reading(flat, [n for n in names if n.endswith("_" + flat)], free)
     if len(ends) == 1:
         return ends[0]
     if ends:
@@ -109,7 +131,7 @@ def check_output(name: object, where: str, case: Case) -> str:
     """
     if not isinstance(name, str) or not name.strip():
         raise CaseError(where, f"must name an output, as a string (got {name!r})")
-    resolved = _resolve(name, where, registered_outputs())
+    resolved = _resolve(name, where, registered_outputs(), _free_swimming(case))
     missing = [needs for applies, made, needs in _NEEDS if applies(resolved) and not made(case)]
     if missing:
         raise CaseError(where, f"{name!r} ({resolved}) is not made by this base case: it "

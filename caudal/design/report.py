@@ -122,6 +122,30 @@ def _sensitivity_rows(objective: Objective, best_value: float,
     return out
 
 
+_BATTERY_FIGURES = (("energy_per_metre", "energy per metre travelled"), ("range", "range"),
+                    ("endurance", "endurance"), ("cost_of_transport", "cost of transport"))
+
+
+def _battery_parts(table: dict[str, Any], group: str) -> list[str]:
+    """The battery power and what follows from it, of ``battery`` or ``free_swimming``."""
+    parts = ([f"battery power {_g(table['power'])} {unit(f'{group}.power')}"] if "power" in table
+             else ["battery power not positive (see the notes)"])
+    return parts + [f"{w} {_g(table[k])} {_unit_text(f'{group}.{k}')}".rstrip()
+                    for k, w in _BATTERY_FIGURES if k in table]
+
+
+def _free_lines(s: dict[str, Any]) -> list[str]:
+    """A free-swimming robot's speed and battery, with its recoil (the ``free_swimming``
+    table; the battery table is then its clamped twin's)."""
+    free = s["free_swimming"]
+    return [f"- **Speed**: {_g(free['mean_speed'])} {unit('free_swimming.mean_speed')}, the "
+            "free body's mean speed (self-propelled with recoil; the clamped body's "
+            f"self-propelled speed {_g(free['clamped_speed'])} "
+            f"{unit('free_swimming.clamped_speed')}).",
+            "- **Battery with recoil**: " + ", ".join(_battery_parts(free, "free_swimming"))
+            + "."]
+
+
 def design_markdown(design: Design, best: Evaluation, result: Any, evaluations: int,
                     sensitivity: Mapping[str, tuple[Evaluation | None, Evaluation | None]],
                     confirmed: float) -> str:
@@ -148,7 +172,9 @@ def design_markdown(design: Design, best: Evaluation, result: Any, evaluations: 
              f"angle of attack {_g(s.get('alpha_max_deg'))} deg).",
              *drive_lines(result)]
     sp = s.get("self_propulsion")
-    if sp:
+    if s.get("free_swimming"):
+        lines += _free_lines(s)
+    elif sp:
         lines.append(f"- **Speed**: {_g(sp['speed'])} {unit('speed')}, where the fin's thrust "
                      f"{_g(sp['thrust'])} {unit('self_propulsion.thrust')} equals the body's "
                      "drag (self-propelled).")
@@ -157,13 +183,8 @@ def design_markdown(design: Design, best: Evaluation, result: Any, evaluations: 
                      f"thrust {_g(s.get('thrust'))} {unit('thrust', whole_fin_of(s))}.")
     bat = s.get("battery")
     if bat:
-        parts = ([f"battery power {_g(bat['power'])} {unit('battery.power')}"] if "power" in bat
-                 else ["battery power not positive (see the notes)"])
-        parts += [f"{w} {_g(bat[k])} {_unit_text(f'battery.{k}')}".rstrip() for k, w in (
-            ("energy_per_metre", "energy per metre travelled"), ("range", "range"),
-            ("endurance", "endurance"), ("cost_of_transport", "cost of transport"))
-            if k in bat]
-        lines.append("- **Battery**: " + ", ".join(parts) + ".")
+        what = " of the clamped twin at the free mean speed" if s.get("free_swimming") else ""
+        lines.append(f"- **Battery{what}**: " + ", ".join(_battery_parts(bat, "battery")) + ".")
     lines += ["", f"**Objective** {objective.name}: {_g(confirmed)} at full numerics "
               f"({_g(best.objectives[0])} in the search)."]
     if design.constraints:

@@ -38,7 +38,8 @@ from caudal.config.joints import applicable
 from caudal.config.load import read_case_file
 from caudal.config.overrides import apply_values, key_of
 from caudal.config.parse import case_from_dict
-from caudal.design.names import check_output
+from caudal.config.robot import FREE_BODY_KEYS
+from caudal.design.names import check_output, free_reading
 from caudal.errors import CaseError
 
 __all__ = ["Variable", "Objective", "Constraint", "Search", "Design", "parse_design",
@@ -261,6 +262,7 @@ def parse_design(data: Mapping[str, Any], base_dir: str | Path = ".") -> Design:
     if not isinstance(variables, Mapping) or not variables:
         raise CaseError("variables", 'a design needs [variables], e.g. "motion.frequency" = '
                         "[0.5, 3.0]")
+    _check_free_body(base, [str(k) for k in variables])
     design = Design(base, tuple(_variable(str(k), v) for k, v in variables.items()),
                     _objectives(data.get("objectives")), _constraints(data.get("constraints")),
                     _search(data.get("search")), folder)
@@ -273,6 +275,25 @@ def parse_design(data: Mapping[str, Any], base_dir: str | Path = ".") -> Design:
     for c in design.constraints:
         check_output(c.name, f"constraints.{c.name}", case)
     return design
+
+
+def _check_free_body(base: Mapping[str, Any], keys: Sequence[str]) -> None:
+    """A free body's key (``robot.joint_offset``, ``robot.yaw_inertia``, ...:
+    :data:`caudal.config.robot.FREE_BODY_KEYS`) is a variable only of a free-swimming base
+    case; ``robot.free_swimming`` is none (a free and a clamped body differ in more keys than
+    one: compare them in two designs)."""
+    robot = base.get("robot")
+    free = isinstance(robot, Mapping) and robot.get("free_swimming") is True
+    for key in keys:
+        if key == "robot.free_swimming":
+            raise CaseError(key, "cannot be a design variable: a free body needs its own keys "
+                            "(robot.body_length, robot.yaw_inertia, ...); run one design with "
+                            "a free-swimming base case and one with a clamped one")
+        if key.startswith("robot.") and key.removeprefix("robot.") in FREE_BODY_KEYS \
+                and not free:
+            raise CaseError(key, "is a key of a free-swimming robot's body: the base case "
+                            "needs robot.free_swimming = true and the body's keys (as "
+                            "examples/robot_free.toml)")
 
 
 def _check_values(design: Design, folder: Path) -> None:
@@ -321,7 +342,9 @@ def load_design(path: str | Path) -> Design:
 
 def resolve_output(name: str, columns: Sequence[str]) -> str:
     """The column of the sweep table that output ``name`` means: itself, its dotted form with
-    ``_``, or the one column ending in ``_<name>``.
+    ``_``, or the one column ending in ``_<name>`` (a free-swimming robot's own before its
+    clamped twin's: ``range`` is ``free_swimming_range`` where the table has it,
+    :func:`caudal.design.names.free_reading`).
 
     Raises
     ------
@@ -332,7 +355,8 @@ def resolve_output(name: str, columns: Sequence[str]) -> str:
     for candidate in (name, flat):
         if candidate in columns:
             return candidate
-    ends = [c for c in columns if c.endswith("_" + flat)]
+    ends = free_reading(flat, [c for c in columns if c.endswith("_" + flat)],
+                        f"free_swimming_{flat}" in columns)
     if len(ends) == 1:
         return ends[0]
     if ends:

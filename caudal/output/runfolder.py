@@ -16,6 +16,8 @@ Files of a run folder (see ``docs/case-file.md``, "Output files", for columns an
 - ``timeseries.nc``  the same, with CF ``units``/``long_name`` attributes (netCDF4/HDF5)
 - ``case.toml``  the fully resolved case; ``caudal run case.toml`` repeats the run
 - ``forces.png``, ``wake.png``, ``wake.gif``  figures from :mod:`caudal.plots`
+- ``body_path.png``  a free-swimming robot's path and heading over the last cycle, drawn from
+  the ``body_*`` columns of ``timeseries.csv`` (:func:`caudal.plots.body.plot_body_path`)
 """
 
 from __future__ import annotations
@@ -72,7 +74,7 @@ RUN_MARKERS = (RUN_MARKER,)
 
 RUN_FILES = (*RUN_MARKERS, "summary.json", "case.toml", "timeseries.csv", "timeseries.nc",
              "cycle.csv", "forces.png", "actuator_power.png", "battery_power.png", "wake.png",
-             "wake.gif")
+             "wake.gif", "body_path.png")
 """Every file a run folder may hold; a folder holding anything else is never replaced."""
 
 _OLD_RUN_FILES = ("summary.json", "case.toml")
@@ -211,9 +213,18 @@ def write_case(case: Any, path: str | Path) -> Path:
     return atomic_write_text(path, header + case.to_toml())
 
 
+def _body_path_figure(series: Any, case: Any) -> Figure:
+    """``body_path.png`` of a free-swimming run from its time-series columns ``series``."""
+    from caudal.plots import case_title
+    from caudal.plots.body import plot_body_path
+
+    return plot_body_path(series, case.motion.period, case_title(case))
+
+
 def write_plots(result: Any, folder: str | Path, *, animation: bool = True) -> list[Path]:
     """``forces.png``, ``actuator_power.png``, ``battery_power.png`` (joints with a motor),
-    ``wake.png`` and (if ``animation``) ``wake.gif`` in ``folder``."""
+    ``body_path.png`` (a free-swimming robot), ``wake.png`` and (if ``animation``)
+    ``wake.gif`` in ``folder``."""
     from caudal import plots
 
     folder = Path(folder)
@@ -230,6 +241,10 @@ def write_plots(result: Any, folder: str | Path, *, animation: bool = True) -> l
     if battery is not None:
         battery.savefig(folder / "battery_power.png", dpi=120)
         written.append(folder / "battery_power.png")
+    if getattr(result, "body_motion", None):  # a free-swimming robot
+        body = _body_path_figure(result.timeseries(), result.case)
+        body.savefig(folder / "body_path.png", dpi=120)
+        written.append(folder / "body_path.png")
     snapshots = tuple(result.flow.snapshots)
     if snapshots:
         chord = result.case.foil.chord
@@ -316,7 +331,8 @@ def plot_run(folder: str | Path) -> dict[str, Figure]:
     """The figures of a run folder, re-drawn from its files alone.
 
     ``forces.png`` from ``timeseries.csv`` and ``case.toml``; ``actuator_power.png`` from
-    ``cycle.csv`` and ``summary.json`` (harmonic motion). The wake figures need the vortex
+    ``cycle.csv`` and ``summary.json`` (harmonic motion); ``body_path.png`` from
+    ``timeseries.csv`` (a free-swimming robot). The wake figures need the vortex
     positions, which the files do not hold; they are not re-drawn.
 
     Parameters
@@ -357,6 +373,8 @@ def plot_run(folder: str | Path) -> dict[str, Figure]:
                                         whole_fin_of(summary))
                   for j in ("lateral", "rotational") if f"{j}_rigid_power" in cycle]
         figures["actuator_power.png"] = actuator_power_figure(joints, case_title(case))
+    if "body_x" in series:
+        figures["body_path.png"] = _body_path_figure(series, case)
     return figures
 
 

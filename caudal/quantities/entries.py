@@ -370,6 +370,14 @@ for _name, _unit, _text in (
          "recommended drive, plus the hotel power"),
         ("free_swimming.clamped_power", "W", "battery power of the clamped body at the free "
          "mean speed"),
+        ("free_swimming.energy_per_metre", "J/m", "battery energy per metre travelled with "
+         "recoil, power / mean speed"),
+        ("free_swimming.cost_of_transport", "1", "cost of transport with recoil, power / (mass "
+         "g mean speed)"),
+        ("free_swimming.range", "km", "distance on a full battery with recoil, capacity / power "
+         "x mean speed"),
+        ("free_swimming.endurance", "h", "time on a full battery with recoil, capacity / "
+         "power"),
         ("free_swimming.joint_power", "W", "mean mechanical power the joints deliver to the "
          "fin with recoil"),
         ("free_swimming.clamped_joint_power", "W", "mean power the clamped fin delivers to the "

@@ -13,10 +13,18 @@ The run, in three parts:
    first harmonics within :data:`caudal.flow.free_body.PERIODIC_TOLERANCE` from one cycle to the
    next and the mean speed, extrapolated geometrically from its last three cycle means, within
    :data:`SPEED_TOLERANCE` of its limit;
-3. the clamped body at the free mean speed (the recoil's price): its run is the case's result
-   (its loads, metrics, joint designs and battery table), and the free body's figures are its
-   ``free_swimming`` table and the ``body_*`` time series (the free march's last cycles, shifted
-   by whole periods onto the clamped run's time).
+3. the clamped body at the free mean speed (the recoil's price), marched for as many cycles as
+   the free march, so that the two are compared on wakes of the same length: its run is the
+   case's result (its loads, metrics, joint designs and battery table), and the free body's
+   figures are its ``free_swimming`` table and the ``body_*`` time series (the free march's
+   samples on the clamped run's time).
+
+Why the same cycles: the yaw joint's load converges slowly with the wake's length (the 2-D
+wake's far vortices still act on the fin: at 32 steps per cycle its first harmonic falls by
+22 % between 4 and 47 cycles), and the yaw drive's best scheme is a discrete choice (a parallel
+spring or a variable compliance, 11 % apart in battery power there); a clamped twin of the
+case's 4 cycles against a free march of 47 differed by 2.1 % in battery power on a body that
+cannot recoil, the same twin on 47 cycles by 0.3 % (docs/design.md, "With recoil").
 
 Recoil amplitudes are first harmonics at the beat frequency over the last cycle, fitted with a
 mean and a linear drift (the lateral position is held by nothing: its drift is reported).
@@ -50,10 +58,10 @@ from caudal.flow.free_body import (
 from caudal.flow.free_settle import settle_free_swimming
 from caudal.flow.kinematics import HarmonicMotion
 from caudal.simulation.build import flow_inputs
-from caudal.simulation.robot import battery, self_propel
+from caudal.simulation.robot import GRAVITY, battery, self_propel
 
 __all__ = ["swim_free", "free_body_of", "march_cycles", "first_harmonic", "free_swimming_cost",
-           "SETTLE", "MAX_CYCLES", "SPEED_TOLERANCE", "FREE_NOTE"]
+           "free_battery", "SETTLE", "MAX_CYCLES", "SPEED_TOLERANCE", "FREE_NOTE"]
 
 FloatArray = NDArray[np.float64]
 Run = Callable[[Case], Any]
@@ -240,6 +248,7 @@ def swim_free(case: Case, search_run: Run, designed_run: Run) -> Any:
     table = _recoil(res, win, motion.frequency)
     speed = table["mean_speed"]
     clamped = designed_run(update_case(case, {"fluid.speed": speed,
+                                              "numerics.cycles": res.time.size // spc,
                                               "numerics.periodic_tolerance": 0.0}))
     power, mechanical, sway, moment = _joint_battery(case, res, win, speed)
     clamped_table, _ = battery(clamped)
@@ -254,11 +263,31 @@ def swim_free(case: Case, search_run: Run, designed_run: Run) -> Any:
         "added_sway": body.added_sway, "added_yaw": body.added_yaw}
     if power is not None:
         table["power"] = power
+        table |= free_battery(case, power, speed)
     if clamped_table is not None and "power" in clamped_table:
         table["clamped_power"] = float(clamped_table["power"])
     return dataclasses.replace(clamped, self_propulsion=search, free_swimming=table,
                                body_motion=_body_columns(res, clamped.flow.time.size),
                                notes=(*clamped.notes, FREE_NOTE))
+
+
+def free_battery(case: Case, power: float, speed: float) -> dict[str, float]:
+    """The free body's battery figures from its battery power ``power`` [W] at its mean speed
+    ``speed`` [m/s], as :func:`caudal.simulation.robot.battery` makes the clamped body's:
+    energy per metre [J/m], cost of transport [-] (with ``robot.mass``), endurance [h] and
+    range [km] (with ``robot.battery_capacity``); none where the battery does not pay
+    (``power <= 0``) or the body does not advance."""
+    robot = case.robot
+    assert robot is not None
+    if not (power > 0 and speed > 0):
+        return {}
+    out = {"energy_per_metre": power / speed}
+    if robot.mass is not None:
+        out["cost_of_transport"] = power / (robot.mass * GRAVITY * speed)
+    if robot.battery_capacity is not None:
+        out["endurance"] = robot.battery_capacity / power
+        out["range"] = robot.battery_capacity * 3600.0 / power * speed / 1000.0
+    return out
 
 
 def _body_columns(res: FreeSwimResult, size: int) -> dict[str, FloatArray]:
