@@ -92,6 +92,22 @@ def test_what_is_not_built_is_refused_naming_the_key(change: dict[str, Any], key
     assert info.value.key == key, str(info.value)
 
 
+@pytest.mark.parametrize("physics", [{"finite_span": "lifting_line"},
+                                     {"finite_span": "vortex_lattice"}, {}])
+def test_a_fin_model_other_than_strips_is_refused_naming_both_keys(physics: dict[str, Any]
+                                                                   ) -> None:
+    """The lifting line (given, or a fin's default) and the vortex lattice with a free body:
+    one clear refusal naming physics.finite_span and robot.free_swimming, before any work."""
+    data = copy.deepcopy(CASE)
+    data["physics"] = physics
+    with pytest.raises(CaseError) as info:
+        case_from_dict(data)
+    text = str(info.value)
+    assert info.value.key == "physics.finite_span"
+    assert "robot.free_swimming" in text and '"strip"' in text
+    assert repr(physics.get("finite_span", "lifting_line")) in text
+
+
 def test_the_cli_refuses_a_lifting_line_free_swimmer(tmp_path: Path) -> None:
     path = tmp_path / "free.toml"
     path.write_text((ROOT / "examples" / "robot.toml").read_text(encoding="utf-8")
@@ -105,6 +121,7 @@ def test_the_cli_refuses_a_lifting_line_free_swimmer(tmp_path: Path) -> None:
                           text=True, check=False)
     assert proc.returncode == 2, proc.stderr
     assert "physics.finite_span" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert "robot.free_swimming" in proc.stderr
 
 
 @pytest.mark.slow
@@ -162,3 +179,30 @@ def test_the_clamped_twin_is_the_same_robot_without_its_free_body() -> None:
     assert twin.robot is not None and not twin.robot.free_swimming
     assert twin.robot.self_propelled and twin.robot.drag_area == case.robot.drag_area  # type: ignore[union-attr]
     assert twin.foil == case.foil and twin.motion == case.motion
+
+
+def _cycles(means: list[float], spc: int = 8) -> Any:
+    from types import SimpleNamespace
+
+    return SimpleNamespace(surge=np.concatenate([[0.0], np.repeat(means, spc)]))
+
+
+def test_the_speed_still_to_come_is_the_geometric_tail_or_the_surge_s_own() -> None:
+    """Cycle means 1 - 0.01 q^k: what is left is the geometric series' tail; changes that
+    shrink more slowly than the surge's own decay per cycle, exp(-T / tau), or not at all, take
+    that decay, so that a drift at the noise's
+    level (the design search's example point: 2e-5 m/s per cycle on 14.5 beats) is accepted
+    and one the surge would carry beyond the tolerance is not."""
+    from caudal.simulation.free_swim import SPEED_TOLERANCE, _speed_remaining
+
+    q = 0.8
+    means = [1.0 - 0.01 * q**k for k in range(5)]
+    tail = 0.01 * q**4 / means[-1]  # the way still to go to the limit 1
+    assert _speed_remaining(_cycles(means), 8, 14.5) == pytest.approx(tail, rel=1e-9)
+    drift = [1.15573, 1.15575, 1.15577]
+    r = math.exp(-1 / 14.5)
+    assert _speed_remaining(_cycles(drift), 8, 14.5) == pytest.approx(
+        2e-5 * r / (1 - r) / 1.15577, rel=1e-6)
+    assert _speed_remaining(_cycles(drift), 8, 14.5) < SPEED_TOLERANCE
+    assert _speed_remaining(_cycles([1.1, 1.101, 1.102]), 8, 14.5) > SPEED_TOLERANCE
+    assert _speed_remaining(_cycles([1.1, 1.101, 1.103]), 8, math.inf) == math.inf

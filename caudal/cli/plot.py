@@ -131,8 +131,9 @@ def add_plot(sub: Any) -> None:
     r = kinds.add_parser(
         "run",
         help="re-draw the figures of a run folder from its files",
-        description="Re-draw forces.png and actuator_power.png of a run folder (caudal run "
-        "--out DIR) from its timeseries.csv, cycle.csv, summary.json and case.toml. The wake "
+        description="Re-draw forces.png, actuator_power.png and (a free-swimming robot) "
+        "body_path.png of a run folder (caudal run --out DIR) from its timeseries.csv, "
+        "cycle.csv, summary.json and case.toml. The wake "
         "figures need the vortex positions, which the files do not hold: run again with "
         "--animate for those.",
     )

@@ -275,9 +275,12 @@ def check_free_swimming(robot: Robot, foil: Any, physics: Any, joints: tuple[Any
     if not robot.free_swimming:
         return
     if physics.finite_span != "strip":
-        raise CaseError("physics.finite_span", f"{physics.finite_span!r} is not built for a "
-                        'free-swimming robot yet; use "strip" (2-D sections times foil.span, '
-                        'foil.planform = "rectangular")')
+        default = (" (a fin's default when physics.finite_span is left out)"
+                   if physics.finite_span == "lifting_line" else "")
+        raise CaseError("physics.finite_span", f"{physics.finite_span!r}{default} is not built "
+                        'with robot.free_swimming = true yet; set physics.finite_span = "strip" '
+                        '(2-D sections times foil.span, foil.planform = "rectangular") or '
+                        "robot.free_swimming = false")
     if joints:
         raise CaseError(f"joints.{joints[0].name}", "free joints are not built for a "
                         "free-swimming robot yet (robot.free_swimming): drive both joints")

@@ -132,15 +132,22 @@ def first_harmonic(t: FloatArray, x: FloatArray, frequency: float) -> tuple[floa
     return float(math.hypot(coef[2], coef[3])), float(coef[1])
 
 
-def _speed_remaining(res: FreeSwimResult, spc: int) -> float:
+def _speed_remaining(res: FreeSwimResult, spc: int, beats: float) -> float:
     """The mean speed's change still to come relative to it [-], extrapolated geometrically
-    from the last three cycle means."""
+    from the last three cycle means: their last change ``d2`` times ``r / (1 - r)``, ``r`` the
+    ratio of the last change to the one before. The surge relaxes at least as fast as its
+    drag alone makes it, ``exp(-1 / beats)`` per cycle with ``beats`` that time constant in
+    periods; where the changes shrink more slowly than that, or not at all (a drift at the level
+    of the wake's cycle-to-cycle noise, or a growth), ``r`` is that decay: a drift the surge
+    would still carry far is refused, a noise-level one is not."""
     means = res.surge[1:].reshape(-1, spc).mean(axis=1)
     m0, m1, m2 = means[-3:]
     d1, d2 = m1 - m0, m2 - m1
     if abs(d2) <= 1e-9 * abs(m2):
         return 0.0
     r = d2 / d1 if d1 != 0 else math.inf
+    slowest = math.exp(-1.0 / beats) if beats > 0 and math.isfinite(beats) else math.inf
+    r = min(r, slowest)
     remaining = abs(d2) * r / (1 - r) if 0 < r < 1 else abs(d2) if r <= 0 else math.inf
     return float(remaining / abs(m2))
 
@@ -166,13 +173,17 @@ def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, in
     res = settle_free_swimming(inputs.foil, motion, settings, body, spc, lambda r: (
         r.time.size > least and _settled(r, motion.period, case.foil.chord, spc)))
     check_periodic(res, motion.period, case.foil.chord)
-    remaining = _speed_remaining(res, spc)
+    tau = surge_time_constant(body, speed, case.fluid.density)
+    remaining = _speed_remaining(res, spc, tau / motion.period)
     if not remaining <= SPEED_TOLERANCE:
-        tau = surge_time_constant(body, speed, case.fluid.density)
+        means = res.surge[1:].reshape(-1, spc).mean(axis=1)[-3:]
+        still = (f"{100 * remaining:.3g} % of it is still to come" if math.isfinite(remaining)
+                 else f"its last cycle means ({', '.join(f'{u:.6g}' for u in means)} m/s) do "
+                 "not approach a limit")
         raise DivergenceError(
-            f"the free-swimming body's mean speed did not settle in {cycles} cycles: "
-            f"{100 * remaining:.3g} % of it is still to come (allowed {100 * SPEED_TOLERANCE:g} "
-            f"%; surge time constant {tau:.3g} s = {tau / motion.period:.3g} beats)")
+            f"the free-swimming body's mean speed did not settle in {cycles} cycles: {still} "
+            f"(allowed {100 * SPEED_TOLERANCE:g} % still to come; surge time constant "
+            f"{tau:.3g} s = {tau / motion.period:.3g} beats)")
     return res, spc
 
 
