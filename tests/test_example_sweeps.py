@@ -11,8 +11,10 @@ import pytest
 from caudal.sweep import load_sweep
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-NOT_SWEEPS = ("robot.toml", "robot_free.toml", "design_robot.toml", "design_passive.toml")
-"""The example case and design files (tested in :func:`test_example_robot_and_design_parse`)."""
+NOT_SWEEPS = ("robot.toml", "robot_free.toml", "design_robot.toml", "design_passive.toml",
+              "design_free.toml")
+"""The example case and design files (tested in :func:`test_example_robot_and_design_parse`;
+design_free.toml in tests/test_design_free.py)."""
 SWEEPS = sorted(p.name for p in EXAMPLES.glob("*.toml")
                 if not p.name.startswith("motor_") and p.name not in NOT_SWEEPS)
 
