@@ -146,11 +146,13 @@ def test_a_free_swimmer_through_simulate() -> None:
 def test_a_body_that_cannot_recoil_swims_like_the_clamped_robot(tmp_path: Path) -> None:
     """Through the CLI: sway and yaw added mass 1e4 times the fin's (held by the heading
     controller), the surge free: the mean speed is the clamped self-propelled speed within 1 %,
-    and the battery power with recoil the clamped body's at that speed within 1 % (0.3 %
-    measured, the surge's 0.6 % oscillation and the two routes to the joints' loads). The
-    clamped twin marches as many cycles as the free body (47 here): against the case's 4
-    cycles the two differed by 2.1 %, the yaw load's first harmonic 22 % larger on the short
-    wake and its drive a parallel spring instead of a variable compliance (11 % apart)."""
+    and the battery power with recoil the clamped body's at that speed within 1 % (0.12 %
+    measured: the free march, started at the clamped speed, settles within the case's 4
+    cycles). The clamped twin marches as many cycles as the free body: a free march run for 47
+    cycles against a twin of 4 differed by 2.1 % (the yaw load's first harmonic 22 % larger on
+    the short wake, its drive a parallel spring instead of a variable compliance, 11 % apart),
+    against a twin of 47 by 0.3 % (the surge's 0.6 % oscillation and the two routes to the
+    joints' loads)."""
     import tomli_w
 
     data = _case(added_sway=1e3, added_yaw=1e2, heading_period=0.5)

@@ -22,9 +22,10 @@ The run, in three parts:
 Why the same cycles: the yaw joint's load converges slowly with the wake's length (the 2-D
 wake's far vortices still act on the fin: at 32 steps per cycle its first harmonic falls by
 22 % between 4 and 47 cycles), and the yaw drive's best scheme is a discrete choice (a parallel
-spring or a variable compliance, 11 % apart in battery power there); a clamped twin of the
-case's 4 cycles against a free march of 47 differed by 2.1 % in battery power on a body that
-cannot recoil, the same twin on 47 cycles by 0.3 % (docs/design.md, "With recoil").
+spring or a variable compliance, 11 % apart in battery power there); on a body that cannot
+recoil, a clamped twin of the case's 4 cycles against a free march run for 47 differed by 2.1 %
+in battery power, the same twin on 47 cycles by 0.3 % (docs/design.md, "With recoil"). Where
+the march settles within the case's cycles, the twin runs those.
 
 Recoil amplitudes are first harmonics at the beat frequency over the last cycle, fitted with a
 mean and a linear drift (the lateral position is held by nothing: its drift is reported).
@@ -132,14 +133,15 @@ def first_harmonic(t: FloatArray, x: FloatArray, frequency: float) -> tuple[floa
     return float(math.hypot(coef[2], coef[3])), float(coef[1])
 
 
-def _speed_remaining(res: FreeSwimResult, spc: int, beats: float) -> float:
+def _speed_remaining(res: FreeSwimResult, spc: int, beats: float = math.inf) -> float:
     """The mean speed's change still to come relative to it [-], extrapolated geometrically
     from the last three cycle means: their last change ``d2`` times ``r / (1 - r)``, ``r`` the
     ratio of the last change to the one before. The surge relaxes at least as fast as its
     drag alone makes it, ``exp(-1 / beats)`` per cycle with ``beats`` that time constant in
     periods; where the changes shrink more slowly than that, or not at all (a drift at the level
     of the wake's cycle-to-cycle noise, or a growth), ``r`` is that decay: a drift the surge
-    would still carry far is refused, a noise-level one is not."""
+    would still carry far is refused, a noise-level one is not (``beats`` infinite: changes
+    that do not shrink are refused whatever their size)."""
     means = res.surge[1:].reshape(-1, spc).mean(axis=1)
     m0, m1, m2 = means[-3:]
     d1, d2 = m1 - m0, m2 - m1
@@ -152,13 +154,15 @@ def _speed_remaining(res: FreeSwimResult, spc: int, beats: float) -> float:
     return float(remaining / abs(m2))
 
 
-def _settled(res: FreeSwimResult, period: float, chord: float, spc: int) -> bool:
-    """Whether the march so far passes :func:`_march`'s tests of the periodic state."""
+def _settled(res: FreeSwimResult, period: float, chord: float, spc: int,
+             beats: float = math.inf) -> bool:
+    """Whether the march so far passes :func:`_march`'s tests of the periodic state (``beats``:
+    the surge time constant in periods, :func:`_speed_remaining`)."""
     try:
         check_periodic(res, period, chord)
     except DivergenceError:
         return False
-    return _speed_remaining(res, spc) <= SPEED_TOLERANCE
+    return _speed_remaining(res, spc, beats) <= SPEED_TOLERANCE
 
 
 def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, int]:
@@ -170,11 +174,12 @@ def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, in
     inputs = flow_inputs(update_case(case, {"fluid.speed": speed}))
     settings = dataclasses.replace(inputs.settings, n_steps=cycles * spc, snapshot_steps=())
     least = (case.numerics.cycles or 0) * spc  # the clamped run's length: the body_* series' rows
-    res = settle_free_swimming(inputs.foil, motion, settings, body, spc, lambda r: (
-        r.time.size > least and _settled(r, motion.period, case.foil.chord, spc)))
-    check_periodic(res, motion.period, case.foil.chord)
     tau = surge_time_constant(body, speed, case.fluid.density)
-    remaining = _speed_remaining(res, spc, tau / motion.period)
+    beats = tau / motion.period
+    res = settle_free_swimming(inputs.foil, motion, settings, body, spc, lambda r: (
+        r.time.size > least and _settled(r, motion.period, case.foil.chord, spc, beats)))
+    check_periodic(res, motion.period, case.foil.chord)
+    remaining = _speed_remaining(res, spc, beats)
     if not remaining <= SPEED_TOLERANCE:
         means = res.surge[1:].reshape(-1, spc).mean(axis=1)[-3:]
         still = (f"{100 * remaining:.3g} % of it is still to come" if math.isfinite(remaining)
