@@ -13,10 +13,19 @@ The run, in three parts:
    first harmonics within :data:`caudal.flow.free_body.PERIODIC_TOLERANCE` from one cycle to the
    next and the mean speed, extrapolated geometrically from its last three cycle means, within
    :data:`SPEED_TOLERANCE` of its limit;
-3. the clamped body at the free mean speed (the recoil's price): its run is the case's result
-   (its loads, metrics, joint designs and battery table), and the free body's figures are its
-   ``free_swimming`` table and the ``body_*`` time series (the free march's last cycles, shifted
-   by whole periods onto the clamped run's time).
+3. the clamped body at the free mean speed (the recoil's price), marched for as many cycles as
+   the free march, so that the two are compared on wakes of the same length: its run is the
+   case's result (its loads, metrics, joint designs and battery table), and the free body's
+   figures are its ``free_swimming`` table and the ``body_*`` time series (the free march's
+   samples on the clamped run's time).
+
+Why the same cycles: the yaw joint's load converges slowly with the wake's length (the 2-D
+wake's far vortices still act on the fin: at 32 steps per cycle its first harmonic falls by
+22 % between 4 and 47 cycles), and the yaw drive's best scheme is a discrete choice (a parallel
+spring or a variable compliance, 11 % apart in battery power there); on a body that cannot
+recoil, a clamped twin of the case's 4 cycles against a free march run for 47 differed by 2.1 %
+in battery power, the same twin on 47 cycles by 0.3 % (docs/design.md, "With recoil"). Where
+the march settles within the case's cycles, the twin runs those.
 
 Recoil amplitudes are first harmonics at the beat frequency over the last cycle, fitted with a
 mean and a linear drift (the lateral position is held by nothing: its drift is reported).
@@ -50,10 +59,10 @@ from caudal.flow.free_body import (
 from caudal.flow.free_settle import settle_free_swimming
 from caudal.flow.kinematics import HarmonicMotion
 from caudal.simulation.build import flow_inputs
-from caudal.simulation.robot import battery, self_propel
+from caudal.simulation.robot import GRAVITY, battery, self_propel
 
 __all__ = ["swim_free", "free_body_of", "march_cycles", "first_harmonic", "free_swimming_cost",
-           "SETTLE", "MAX_CYCLES", "SPEED_TOLERANCE", "FREE_NOTE"]
+           "free_battery", "SETTLE", "MAX_CYCLES", "SPEED_TOLERANCE", "FREE_NOTE"]
 
 FloatArray = NDArray[np.float64]
 Run = Callable[[Case], Any]
@@ -124,26 +133,36 @@ def first_harmonic(t: FloatArray, x: FloatArray, frequency: float) -> tuple[floa
     return float(math.hypot(coef[2], coef[3])), float(coef[1])
 
 
-def _speed_remaining(res: FreeSwimResult, spc: int) -> float:
+def _speed_remaining(res: FreeSwimResult, spc: int, beats: float = math.inf) -> float:
     """The mean speed's change still to come relative to it [-], extrapolated geometrically
-    from the last three cycle means."""
+    from the last three cycle means: their last change ``d2`` times ``r / (1 - r)``, ``r`` the
+    ratio of the last change to the one before. The surge relaxes at least as fast as its
+    drag alone makes it, ``exp(-1 / beats)`` per cycle with ``beats`` that time constant in
+    periods; where the changes shrink more slowly than that, or not at all (a drift at the level
+    of the wake's cycle-to-cycle noise, or a growth), ``r`` is that decay: a drift the surge
+    would still carry far is refused, a noise-level one is not (``beats`` infinite: changes
+    that do not shrink are refused whatever their size)."""
     means = res.surge[1:].reshape(-1, spc).mean(axis=1)
     m0, m1, m2 = means[-3:]
     d1, d2 = m1 - m0, m2 - m1
     if abs(d2) <= 1e-9 * abs(m2):
         return 0.0
     r = d2 / d1 if d1 != 0 else math.inf
+    slowest = math.exp(-1.0 / beats) if beats > 0 and math.isfinite(beats) else math.inf
+    r = min(r, slowest)
     remaining = abs(d2) * r / (1 - r) if 0 < r < 1 else abs(d2) if r <= 0 else math.inf
     return float(remaining / abs(m2))
 
 
-def _settled(res: FreeSwimResult, period: float, chord: float, spc: int) -> bool:
-    """Whether the march so far passes :func:`_march`'s tests of the periodic state."""
+def _settled(res: FreeSwimResult, period: float, chord: float, spc: int,
+             beats: float = math.inf) -> bool:
+    """Whether the march so far passes :func:`_march`'s tests of the periodic state (``beats``:
+    the surge time constant in periods, :func:`_speed_remaining`)."""
     try:
         check_periodic(res, period, chord)
     except DivergenceError:
         return False
-    return _speed_remaining(res, spc) <= SPEED_TOLERANCE
+    return _speed_remaining(res, spc, beats) <= SPEED_TOLERANCE
 
 
 def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, int]:
@@ -155,16 +174,21 @@ def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, in
     inputs = flow_inputs(update_case(case, {"fluid.speed": speed}))
     settings = dataclasses.replace(inputs.settings, n_steps=cycles * spc, snapshot_steps=())
     least = (case.numerics.cycles or 0) * spc  # the clamped run's length: the body_* series' rows
+    tau = surge_time_constant(body, speed, case.fluid.density)
+    beats = tau / motion.period
     res = settle_free_swimming(inputs.foil, motion, settings, body, spc, lambda r: (
-        r.time.size > least and _settled(r, motion.period, case.foil.chord, spc)))
+        r.time.size > least and _settled(r, motion.period, case.foil.chord, spc, beats)))
     check_periodic(res, motion.period, case.foil.chord)
-    remaining = _speed_remaining(res, spc)
+    remaining = _speed_remaining(res, spc, beats)
     if not remaining <= SPEED_TOLERANCE:
-        tau = surge_time_constant(body, speed, case.fluid.density)
+        means = res.surge[1:].reshape(-1, spc).mean(axis=1)[-3:]
+        still = (f"{100 * remaining:.3g} % of it is still to come" if math.isfinite(remaining)
+                 else f"its last cycle means ({', '.join(f'{u:.6g}' for u in means)} m/s) do "
+                 "not approach a limit")
         raise DivergenceError(
-            f"the free-swimming body's mean speed did not settle in {cycles} cycles: "
-            f"{100 * remaining:.3g} % of it is still to come (allowed {100 * SPEED_TOLERANCE:g} "
-            f"%; surge time constant {tau:.3g} s = {tau / motion.period:.3g} beats)")
+            f"the free-swimming body's mean speed did not settle in {cycles} cycles: {still} "
+            f"(allowed {100 * SPEED_TOLERANCE:g} % still to come; surge time constant "
+            f"{tau:.3g} s = {tau / motion.period:.3g} beats)")
     return res, spc
 
 
@@ -240,6 +264,7 @@ def swim_free(case: Case, search_run: Run, designed_run: Run) -> Any:
     table = _recoil(res, win, motion.frequency)
     speed = table["mean_speed"]
     clamped = designed_run(update_case(case, {"fluid.speed": speed,
+                                              "numerics.cycles": res.time.size // spc,
                                               "numerics.periodic_tolerance": 0.0}))
     power, mechanical, sway, moment = _joint_battery(case, res, win, speed)
     clamped_table, _ = battery(clamped)
@@ -254,11 +279,31 @@ def swim_free(case: Case, search_run: Run, designed_run: Run) -> Any:
         "added_sway": body.added_sway, "added_yaw": body.added_yaw}
     if power is not None:
         table["power"] = power
+        table |= free_battery(case, power, speed)
     if clamped_table is not None and "power" in clamped_table:
         table["clamped_power"] = float(clamped_table["power"])
     return dataclasses.replace(clamped, self_propulsion=search, free_swimming=table,
                                body_motion=_body_columns(res, clamped.flow.time.size),
                                notes=(*clamped.notes, FREE_NOTE))
+
+
+def free_battery(case: Case, power: float, speed: float) -> dict[str, float]:
+    """The free body's battery figures from its battery power ``power`` [W] at its mean speed
+    ``speed`` [m/s], as :func:`caudal.simulation.robot.battery` makes the clamped body's:
+    energy per metre [J/m], cost of transport [-] (with ``robot.mass``), endurance [h] and
+    range [km] (with ``robot.battery_capacity``); none where the battery does not pay
+    (``power <= 0``) or the body does not advance."""
+    robot = case.robot
+    assert robot is not None
+    if not (power > 0 and speed > 0):
+        return {}
+    out = {"energy_per_metre": power / speed}
+    if robot.mass is not None:
+        out["cost_of_transport"] = power / (robot.mass * GRAVITY * speed)
+    if robot.battery_capacity is not None:
+        out["endurance"] = robot.battery_capacity / power
+        out["range"] = robot.battery_capacity * 3600.0 / power * speed / 1000.0
+    return out
 
 
 def _body_columns(res: FreeSwimResult, size: int) -> dict[str, FloatArray]:
