@@ -229,7 +229,7 @@ def _trial(fm: _Fin, i: int, y: FloatArray, geos: Sequence[StepGeometry],
 
 def _base_jacobian(fm: _Fin, i: int, theta: float) -> FloatArray:
     """The fin's mass, the strips' added mass summed over the span, damper and springs (as
-    :func:`caudal.flow.coupled._base_jacobian`)."""
+    :func:`caudal.flow.coupled_newton._base_jacobian`)."""
     dt = fm.settings.time_step
     c2, c1 = ((2.25 / dt**2, 1.5 / dt) if i >= 2 else (1.0 / dt**2, 1.0 / dt))
     inert = fm.coupled.inertia
