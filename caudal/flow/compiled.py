@@ -189,7 +189,13 @@ def _zeta(z: complex, lam: float, off: float) -> complex:  # pragma: no cover - 
     root = np.sqrt(z * z - 4.0 * lam**2)
     s1 = 0.5 * (z + root)
     s2 = 0.5 * (z - root)
-    return (s1 if abs(s1 - off) >= abs(s2 - off) else s2) - off
+    return (s1 if _norm2(s1 - off) >= _norm2(s2 - off) else s2) - off
+
+
+@numba.njit(inline="always")
+def _norm2(w: complex) -> float:  # pragma: no cover - compiled
+    """``|w|^2``: compares as ``|w|`` does (to a rounding at a tie) without its square root."""
+    return w.real * w.real + w.imag * w.imag
 
 
 @numba.njit(inline="always")
@@ -238,14 +244,13 @@ def _locate(z: ComplexArray, n: int, origin: complex, rot: complex, lam: float, 
     """march.locate: circle-plane and body-frame positions of ``z[:n]``, intruders pushed out
     (and ``z`` updated where ``write_back``); returns how many were pushed."""
     hits = 0
-    limit = a * (1.0 + 1e-6)
+    limit2 = (a * (1.0 + 1e-6)) ** 2
     back = rot.conjugate() / (rot.real**2 + rot.imag**2)  # 1 / rot
     for k in range(n):
         zb = (z[k] - origin) * back
         zk = _zeta(zb, lam, off)
-        r = abs(zk)
-        if r < limit:
-            zk = zk * (a * (1.0 + 1e-3) / r)
+        if _norm2(zk) < limit2:  # inside: |zeta| < a (1 + 1e-6)
+            zk = zk * (a * (1.0 + 1e-3) / abs(zk))
             hits += 1
         zeta[k] = zk
         z_body[k] = zb
@@ -370,8 +375,9 @@ def _merge_jump(z: ComplexArray, gamma: FloatArray, n: int, pivot: complex, dmin
 @numba.njit(inline="always")
 def _pushed(zeta: complex, a: float) -> complex:  # pragma: no cover - compiled
     """march.push_out of one circle-plane position."""
-    r = abs(zeta)
-    return zeta * (a * (1.0 + 1e-3) / r) if r < a * (1.0 + 1e-6) else zeta
+    if _norm2(zeta) < (a * (1.0 + 1e-6)) ** 2:
+        return zeta * (a * (1.0 + 1e-3) / abs(zeta))
+    return zeta
 
 
 # ------------------------------------------------------------------------------------------------

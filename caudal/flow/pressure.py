@@ -62,13 +62,17 @@ def wake_on_surface(sigma: NDArray[np.float64], zeta_s: ComplexArray, zeta_v: Co
     phi = np.zeros(n_s)
     dw = np.zeros(n_s, np.complex128)
     two_pi = 2.0 * np.pi
+    turn = np.empty(n_s)  # the points' angles from the cut, the same for every vortex
+    for p in range(n_s):
+        turn[p] = np.mod(sigma[p] - cut, two_pi)
     for k in range(n_v):
         beta = np.angle(zeta_v[k])
         rho = radius / abs(zeta_v[k])
         img = radius**2 / zeta_v[k].conjugate()
         for p in range(n_s):
-            u = cut - beta + np.mod(sigma[p] - cut, two_pi)
-            phi[p] += (-u - 2.0 * np.angle(1.0 - rho * np.exp(-1j * u))) * gamma[k]
+            u = cut - beta + turn[p]
+            # arg(1 - rho e^{-iu}), written out: the same floating-point operations
+            phi[p] += (-u - 2.0 * np.arctan2(rho * np.sin(u), 1.0 - rho * np.cos(u))) * gamma[k]
             dw[p] += gamma[k] * (1.0 / (zeta_s[p] - zeta_v[k]) - 1.0 / (zeta_s[p] - img))
     for p in range(n_s):
         phi[p] /= two_pi

@@ -8,6 +8,7 @@ code.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -19,6 +20,7 @@ from numpy.typing import NDArray
 from caudal.config.joints import check_free_joint_options
 from caudal.config.limits import check_limits
 from caudal.config.model import Case
+from caudal.config.model import Foil as CaseFoil
 from caudal.config.parse import default_case
 from caudal.drive import JointDesign, actuator_load, design_joint, inertial_loads
 from caudal.drive.harmonics import cycle_window
@@ -233,7 +235,7 @@ def chord_note(case: Case) -> str | None:
     The note gives the values of a geometrically similar foil of the same density: the mass per
     span scales with c^2 and the moment of inertia per span with c^4.
     """
-    paper = default_case().foil
+    paper = _paper_foil()
     foil = case.foil
     if foil.chord == paper.chord:
         return None
@@ -249,6 +251,12 @@ def chord_note(case: Case) -> str | None:
             f"{kept_text} keep the paper's value{'s' if len(kept) > 1 else ''} for its "
             f"{paper.chord:g} m foil; give your foil's (a similar foil of the same density: "
             f"{similar})")
+
+
+@functools.cache
+def _paper_foil() -> CaseFoil:
+    """The embedded default case's foil (parsed once: a frozen dataclass)."""
+    return default_case().foil
 
 
 def motor_limit_note(design: JointDesign | None) -> str | None:
