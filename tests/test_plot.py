@@ -150,6 +150,42 @@ def test_plot_worker_draws_the_same_files_in_a_child(result, tmp_path) -> None:
     assert all(p.stat().st_size > 1000 for p in paths)
 
 
+def test_plot_worker_draws_while_the_caller_works(result, tmp_path) -> None:
+    """begin() returns at once; the figures are there once its callable returned, the same
+    files as write_plots draws in one process."""
+    from caudal.output.plotworker import PlotWorker
+    from caudal.output.runfolder import FIGURES, write_plots
+
+    here = tmp_path / "here"
+    here.mkdir()
+    expected = sorted(p.name for p in write_plots(result.simulation, here, animation=False))
+    with PlotWorker(start=True) as worker:
+        finish = worker.begin(result.simulation, tmp_path)
+        (tmp_path / "data.txt").write_text("written while the figures are drawn")
+        paths = finish()
+    assert sorted(p.name for p in paths) == expected
+    assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
+    # the figures split between two processes are each drawn once
+    parts = [write_plots(result.simulation, here, animation=False, figures=(name,))
+             for name in FIGURES]
+    assert sorted(p.name for part in parts for p in part) == expected
+    with pytest.raises(ValueError, match="unknown figures"):
+        write_plots(result.simulation, here, figures=("forces", "wakes"))
+
+
+def test_plot_worker_raises_the_wake_process_error(result, tmp_path) -> None:
+    """The wake is drawn in a process of its own: its failure is the run's error too."""
+    import dataclasses
+
+    from caudal.output.plotworker import PlotWorker
+
+    sim = result.simulation
+    bad = dataclasses.replace(sim, flow=dataclasses.replace(sim.flow, snapshots=("no wake",)))
+    with PlotWorker(start=True) as worker, pytest.raises(RuntimeError, match="figures failed"):
+        worker.write_plots(bad, tmp_path)
+    assert (tmp_path / "forces.png").exists()  # the other figures were drawn meanwhile
+
+
 class Broken:
     """A result the figures cannot be drawn from (but that can be sent to the child)."""
 

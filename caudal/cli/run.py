@@ -61,7 +61,7 @@ def _run(args: argparse.Namespace) -> int:
             result = simulate(case, progress=progress, force=args.force)
         finally:
             close()
-        write_run(result, out, animation=args.animate, plotter=worker.write_plots)
+        write_run(result, out, animation=args.animate, plot_start=worker.begin)
     summary = result.summary()
     shown = [f"{k} = {summary[k]:.4g}" for k in ("C_T", "C_P", "efficiency", "St_TE")
              if isinstance(summary.get(k), int | float) and math.isfinite(summary[k])]

@@ -4,9 +4,12 @@
 figures. :class:`PlotWorker` forks a child process once the case is resolved, which imports
 :mod:`caudal.plots` (and so matplotlib) on the second core while the parent simulates the case.
 The parent then sends the result through a pipe, and the child, already past the import, draws
-the figures into the run's temporary folder (:func:`caudal.output.runfolder.write_plots`). An
-error in the child is raised in the parent; where ``fork`` is not available, the result cannot
-be sent, or the child died, the figures are drawn in the calling process. The child never
+the figures into the run's temporary folder (:func:`caudal.output.runfolder.write_plots`) while
+the parent writes the data files (:meth:`PlotWorker.begin`). The child draws the wake in a
+process of its own, forked once it has imported matplotlib (:func:`_draw`), so that the figures
+take both cores while the parent waits. An error in the child is raised in the parent; where
+``fork`` is not available, the result cannot be sent, or the child died, the figures are drawn
+in the calling process. The child never
 outlives its parent (:mod:`caudal.processes`): killed with ``kill -9``, the parent leaves no
 process behind holding its memory and the caller's output pipes.
 """
@@ -17,6 +20,7 @@ import multiprocessing
 import os
 import pickle
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -44,7 +48,7 @@ def _serve(conn: Any, parent_end: Any, parent_pid: int) -> None:
         if job is None:
             return
         result, folder, animation = pickle.loads(job)
-        paths = runfolder.write_plots(result, folder, animation=animation)
+        paths = _draw(runfolder, result, folder, animation)
         conn.send(("ok", [str(p) for p in paths]))
     except BaseException as exc:  # reported to the parent, which raises it
         try:
@@ -53,6 +57,47 @@ def _serve(conn: Any, parent_end: Any, parent_pid: int) -> None:
             pass
     finally:
         conn.close()
+
+
+def _draw(runfolder: Any, result: Any, folder: Path, animation: bool) -> list[Path]:
+    """The run's figures into ``folder``: the wake (and its animation) in a forked process, the
+    others here at the same time; all of them here where the fork fails.
+
+    Raises
+    ------
+    RuntimeError
+        If the forked process failed (its error as the message).
+    """
+    wake = ("wake",)
+    rest = tuple(f for f in runfolder.FIGURES if f not in wake)
+    try:
+        read, write = os.pipe()
+        pid = os.fork()
+    except OSError:
+        return list(runfolder.write_plots(result, folder, animation=animation))
+    if pid == 0:  # the forked process: draw the wake, report, end without cleaning up
+        os.close(read)
+        from caudal.processes import kill_with_parent
+
+        kill_with_parent()
+        try:
+            drawn = runfolder.write_plots(result, folder, animation=animation, figures=wake)
+            message = "ok\n" + "\n".join(str(p) for p in drawn)
+        except BaseException as exc:  # reported to the drawing process, which raises it
+            message = f"error\n{type(exc).__name__}: {exc}"
+        with os.fdopen(write, "w") as fh:
+            fh.write(message)
+        os._exit(0)
+    os.close(write)
+    try:
+        paths = list(runfolder.write_plots(result, folder, animation=animation, figures=rest))
+    finally:
+        with os.fdopen(read) as fh:
+            status, _, payload = fh.read().partition("\n")
+        os.waitpid(pid, 0)
+    if status != "ok":
+        raise RuntimeError(payload or "the wake's drawing process ended without a word")
+    return paths + [Path(p) for p in payload.splitlines() if p]
 
 
 class PlotWorker:
@@ -66,6 +111,7 @@ class PlotWorker:
     def __init__(self, start: bool = True) -> None:
         self._conn: Any = None
         self._process: Any = None
+        self._busy = False  # a job sent and not collected
         if not start or "fork" not in multiprocessing.get_all_start_methods():
             return
         context = multiprocessing.get_context("fork")
@@ -96,24 +142,48 @@ class PlotWorker:
         RuntimeError
             If drawing failed in the child (the message is the child's error).
         """
+        return self.begin(result, folder, animation)()
+
+    def begin(self, result: Any, folder: str | Path, animation: bool = False
+              ) -> Callable[[], list[Path]]:
+        """Send the figures of ``result`` to the child and return at once a callable that waits
+        for them and returns their paths (:meth:`write_plots` in two halves: the caller works
+        in between). Without a child, the callable draws them here.
+
+        The callable raises :class:`RuntimeError` if drawing failed in the child.
+        """
         from caudal.output import runfolder
 
-        if self._process is None or not self._process.is_alive():
+        def here() -> list[Path]:
             return runfolder.write_plots(result, folder, animation=animation)
+
+        if self._process is None or not self._process.is_alive():
+            return here
         try:
             job = pickle.dumps((result, Path(folder), animation), protocol=pickle.HIGHEST_PROTOCOL)
         except (pickle.PicklingError, AttributeError, TypeError):  # not sendable: draw here
             self.close()
-            return runfolder.write_plots(result, folder, animation=animation)
+            return here
         try:
             self._conn.send(job)
+        except OSError:
+            self.close()
+            return here
+        self._busy = True
+        return lambda: self._collect(here)
+
+    def _collect(self, here: Callable[[], list[Path]]) -> list[Path]:
+        """Wait for the child's figures (draw them ``here`` if the child is gone)."""
+        try:
             if not self._conn.poll(TIMEOUT):
                 raise TimeoutError
             status, payload = self._conn.recv()
         except (EOFError, OSError, TimeoutError):
+            self._busy = False
             self.close()
-            return runfolder.write_plots(result, folder, animation=animation)
+            return here()
         finally:
+            self._busy = False
             self._join()
         if status != "ok":
             raise RuntimeError(f"drawing the figures failed: {payload}")
@@ -127,12 +197,17 @@ class PlotWorker:
             self._process = None
 
     def close(self) -> None:
-        """Tell an unused child to exit and wait for it."""
+        """Tell an unused child to exit and wait for it; end a child whose figures were not
+        collected (the caller failed after :meth:`begin`)."""
         if self._process is not None and self._process.is_alive():
-            try:
-                self._conn.send(None)
-            except OSError:
-                pass
+            if self._busy:
+                self._process.terminate()
+            else:
+                try:
+                    self._conn.send(None)
+                except OSError:
+                    pass
+        self._busy = False
         self._join()
         if self._conn is not None:
             self._conn.close()

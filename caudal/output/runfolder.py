@@ -20,6 +20,7 @@ Files of a run folder (see ``docs/case-file.md``, "Output files", for columns an
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -211,27 +212,38 @@ def write_case(case: Any, path: str | Path) -> Path:
     return atomic_write_text(path, header + case.to_toml())
 
 
-def write_plots(result: Any, folder: str | Path, *, animation: bool = True) -> list[Path]:
+FIGURES = ("forces", "actuator_power", "battery_power", "wake")
+"""The figures of a run folder, in drawing order (``wake`` includes ``wake.gif``)."""
+
+
+def write_plots(result: Any, folder: str | Path, *, animation: bool = True,
+                figures: Collection[str] = FIGURES) -> list[Path]:
     """``forces.png``, ``actuator_power.png``, ``battery_power.png`` (joints with a motor),
-    ``wake.png`` and (if ``animation``) ``wake.gif`` in ``folder``."""
+    ``wake.png`` and (if ``animation``) ``wake.gif`` in ``folder``; only those named in
+    ``figures`` (:data:`FIGURES`; a run's figures may be drawn by two processes)."""
     from caudal import plots
 
+    unknown = set(figures) - set(FIGURES)
+    if unknown:
+        raise ValueError(f"unknown figures {sorted(unknown)}: choose from {FIGURES}")
     folder = Path(folder)
     written = []
-    fig = plots.plot_forces(result.flow, case=result.case,
-                            whole_fin=getattr(result, "whole_fin", False))
-    fig.savefig(folder / "forces.png", dpi=120)
-    written.append(folder / "forces.png")
-    if any(getattr(result, joint, None) is not None for joint in ("lateral", "rotational")):
+    if "forces" in figures:
+        fig = plots.plot_forces(result.flow, case=result.case,
+                                whole_fin=getattr(result, "whole_fin", False))
+        fig.savefig(folder / "forces.png", dpi=120)
+        written.append(folder / "forces.png")
+    if "actuator_power" in figures and any(
+            getattr(result, joint, None) is not None for joint in ("lateral", "rotational")):
         fig = plots.plot_actuator_power(result)
         fig.savefig(folder / "actuator_power.png", dpi=120)
         written.append(folder / "actuator_power.png")
-    battery = plots.plot_battery_power(result)
+    battery = plots.plot_battery_power(result) if "battery_power" in figures else None
     if battery is not None:
         battery.savefig(folder / "battery_power.png", dpi=120)
         written.append(folder / "battery_power.png")
     snapshots = tuple(result.flow.snapshots)
-    if snapshots:
+    if snapshots and "wake" in figures:
         chord = result.case.foil.chord
         fig = plots.plot_wake(snapshots[-1], chord, case=result.case)
         fig.savefig(folder / "wake.png", dpi=120)
@@ -245,7 +257,7 @@ def write_plots(result: Any, folder: str | Path, *, animation: bool = True) -> l
 
 def write_run(
     result: Any, out_dir: str | Path, *, plots: bool = True, animation: bool = False,
-    plotter: Any = None,
+    plotter: Any = None, plot_start: Any = None,
 ) -> Path:
     """Write a complete run folder atomically.
 
@@ -262,6 +274,11 @@ def write_run(
         ``plotter(result, folder, animation)`` draws the figures into ``folder`` instead of
         :func:`write_plots` (e.g. :meth:`caudal.output.plotworker.PlotWorker.write_plots`, which
         draws in a process started earlier).
+    plot_start : callable, optional
+        ``plot_start(result, folder, animation)`` starts drawing the figures into ``folder``
+        elsewhere and returns a callable that waits for them (e.g.
+        :meth:`caudal.output.plotworker.PlotWorker.begin`): the data files are written in the
+        meantime. Takes the place of ``plotter``.
 
     Returns
     -------
@@ -276,6 +293,7 @@ def write_run(
     summary = {**summary, "units": units_table(summary, **files)}
     with atomic_directory(out_dir, check_run_folder) as tmp:
         write_marker(tmp)
+        figures = plot_start(result, tmp, animation) if plots and plot_start else None
         write_json(summary, tmp / "summary.json")
         write_timeseries_csv(columns, tmp / "timeseries.csv")
         write_timeseries_nc(
@@ -295,7 +313,9 @@ def write_run(
         write_case(result.case, tmp / "case.toml")
         if cycle_columns:
             write_timeseries_csv(cycle_columns, tmp / "cycle.csv")
-        if plots:
+        if figures is not None:
+            figures()
+        elif plots:
             (plotter or write_plots)(result, tmp, animation=animation)
     return Path(out_dir)
 

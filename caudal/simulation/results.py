@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,8 +24,10 @@ from caudal.flow.solver import FlowResult
 from caudal.quantities import unit as registered_unit
 from caudal.simulation.metrics import Metrics
 from caudal.simulation.robot import battery, body_drag
-from caudal.simulation.span import FinRun
 from caudal.version import __version__
+
+if TYPE_CHECKING:  # pragma: no cover - the fin's run, imported where a fin is simulated
+    from caudal.simulation.span import FinRun
 
 __all__ = ["CaseResult", "design_summary"]
 

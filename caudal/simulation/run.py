@@ -12,7 +12,7 @@ import functools
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,9 +30,6 @@ from caudal.flow.kinematics import HarmonicMotion, ImpulsiveStart
 from caudal.flow.solver import FlowResult, simulate_flow
 from caudal.simulation.build import drag_loads, drag_note, flow_inputs, last_cycle
 from caudal.simulation.checks import check_flow, recorder_for
-from caudal.simulation.free import simulate_free_joints
-from caudal.simulation.free_swim import swim_free
-from caudal.simulation.lattice import simulate_lattice_fin
 from caudal.simulation.metrics import (
     efficiency_note,
     harmonic_metrics,
@@ -41,7 +38,9 @@ from caudal.simulation.metrics import (
 )
 from caudal.simulation.results import CaseResult
 from caudal.simulation.robot import SURGE_NOTE, battery, self_propel
-from caudal.simulation.span import FinRun, simulate_fin
+
+if TYPE_CHECKING:  # pragma: no cover
+    from caudal.simulation.span import FinRun
 
 __all__ = ["simulate", "joint_moves", "TUNING_COST", "JOINT_AT_REST"]
 
@@ -80,6 +79,8 @@ def simulate(case: Case, progress: Callable[[float], None] | None = None, *,
     check_free_joint_options(case.joints, case.foil.profile, case.physics.viscous_drag,
                              case.physics.leading_edge_shedding)
     if case.robot is not None and case.robot.free_swimming:
+        from caudal.simulation.free_swim import swim_free
+
         return swim_free(case, lambda c: _simulate_at_speed(c, progress, designed=False),
                          lambda c: _simulate_at_speed(c, progress))
     if case.robot is not None and case.robot.self_propelled:
@@ -141,10 +142,16 @@ def _flow_of(case: Case, progress: Callable[[float], None] | None
              ) -> tuple[FlowResult, dict[str, float], dict[str, Any], FinRun | None]:
     """The flow record (a fin's loads whole-fin), the run checks, the free joints' summary
     entries and the fin's run (None without a span)."""
+    # the fin and free-joint solvers are imported where a case needs them: a 2-D section with
+    # prescribed joints (the default case) runs without loading them
     if case.physics.finite_span == "vortex_lattice":
+        from caudal.simulation.lattice import simulate_lattice_fin
+
         fin = simulate_lattice_fin(case, progress)
         return fin.flow, fin.checks, {}, fin
     if case.foil.span is not None:
+        from caudal.simulation.span import simulate_fin
+
         fin = simulate_fin(case, progress)
         return fin.flow, fin.checks, fin.free_joints, fin
     inputs = flow_inputs(case)
@@ -152,6 +159,8 @@ def _flow_of(case: Case, progress: Callable[[float], None] | None
     recorder = recorder_for(case, foil, settings)
     free: dict[str, Any] = {}
     if case.joints:  # free joints: coupled foil-spring-water marching
+        from caudal.simulation.free import simulate_free_joints
+
         flow, free = simulate_free_joints(case, foil, inputs.motion, settings, progress,
                                           recorder)
     else:
