@@ -210,8 +210,9 @@ def simulate_with_pressure(foil: Foil, motion: Motion, settings: FlowSettings,
 
     The surface is sampled from step ``first_step`` on (the pressure loads then hold steps
     ``first_step ..`` of the flow's); a window saves most of the sampling's cost, which grows
-    with the wake. The potential's time derivative is one-sided at the window's first step, so
-    compare from ``first_step + 1`` on.
+    with the wake, and leaves the steps before it to the compiled march where it covers the
+    case (:func:`caudal.flow.compiled.compilable`). The potential's time derivative is
+    one-sided at the window's first step, so compare from ``first_step + 1`` on.
     """
     rec = SurfaceRecorder(foil, n_points, settings.core_radius)
 
@@ -220,6 +221,8 @@ def simulate_with_pressure(foil: Foil, motion: Motion, settings: FlowSettings,
         if step >= first_step:
             rec(step, pose, zeta_v, gamma, leading)
 
-    flow = simulate_flow(foil, motion, settings, observer=observer)
+    # the observer names its steps, so that the compiled march runs the steps before the window
+    flow = simulate_flow(foil, motion, settings, observer=observer,
+                         observe_steps=range(first_step, settings.n_steps + 1))
     rotation = np.exp(1j * flow.pitch[first_step:])
     return flow, pressure_loads(rec, flow.time[first_step:], settings.density, rotation)
