@@ -62,13 +62,17 @@ def wake_on_surface(sigma: NDArray[np.float64], zeta_s: ComplexArray, zeta_v: Co
     phi = np.zeros(n_s)
     dw = np.zeros(n_s, np.complex128)
     two_pi = 2.0 * np.pi
+    turn = np.empty(n_s)  # the points' angles from the cut, the same for every vortex
+    for p in range(n_s):
+        turn[p] = np.mod(sigma[p] - cut, two_pi)
     for k in range(n_v):
         beta = np.angle(zeta_v[k])
         rho = radius / abs(zeta_v[k])
         img = radius**2 / zeta_v[k].conjugate()
         for p in range(n_s):
-            u = cut - beta + np.mod(sigma[p] - cut, two_pi)
-            phi[p] += (-u - 2.0 * np.angle(1.0 - rho * np.exp(-1j * u))) * gamma[k]
+            u = cut - beta + turn[p]
+            # arg(1 - rho e^{-iu}), written out: the same floating-point operations
+            phi[p] += (-u - 2.0 * np.arctan2(rho * np.sin(u), 1.0 - rho * np.cos(u))) * gamma[k]
             dw[p] += gamma[k] * (1.0 / (zeta_s[p] - zeta_v[k]) - 1.0 / (zeta_s[p] - img))
     for p in range(n_s):
         phi[p] /= two_pi
@@ -206,8 +210,9 @@ def simulate_with_pressure(foil: Foil, motion: Motion, settings: FlowSettings,
 
     The surface is sampled from step ``first_step`` on (the pressure loads then hold steps
     ``first_step ..`` of the flow's); a window saves most of the sampling's cost, which grows
-    with the wake. The potential's time derivative is one-sided at the window's first step, so
-    compare from ``first_step + 1`` on.
+    with the wake, and leaves the steps before it to the compiled march where it covers the
+    case (:func:`caudal.flow.compiled.compilable`). The potential's time derivative is
+    one-sided at the window's first step, so compare from ``first_step + 1`` on.
     """
     rec = SurfaceRecorder(foil, n_points, settings.core_radius)
 
@@ -216,6 +221,8 @@ def simulate_with_pressure(foil: Foil, motion: Motion, settings: FlowSettings,
         if step >= first_step:
             rec(step, pose, zeta_v, gamma, leading)
 
-    flow = simulate_flow(foil, motion, settings, observer=observer)
+    # the observer names its steps, so that the compiled march runs the steps before the window
+    flow = simulate_flow(foil, motion, settings, observer=observer,
+                         observe_steps=range(first_step, settings.n_steps + 1))
     rotation = np.exp(1j * flow.pitch[first_step:])
     return flow, pressure_loads(rec, flow.time[first_step:], settings.density, rotation)
