@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from caudal import bench
+from caudal.bench import commands
 from caudal.cli import main
 
 
@@ -32,7 +33,7 @@ def test_small_measurements_have_their_keys() -> None:
 
 
 def test_reproduce_is_skipped_without_its_module(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(bench.importlib.util, "find_spec", lambda name: None)
+    monkeypatch.setattr(commands.importlib.util, "find_spec", lambda name: None)
     out = bench.bench_reproduce()
     assert out["reproduce_seconds"] is None and "skipped" in out["note"]
 
@@ -46,13 +47,13 @@ def test_run_seconds_times_the_command_end_to_end(monkeypatch: pytest.MonkeyPatc
         calls.append(cmd)
         return subprocess.CompletedProcess(cmd, 0, "", "")
 
-    monkeypatch.setattr(bench.subprocess, "run", fake_run)
+    monkeypatch.setattr(commands.subprocess, "run", fake_run)
     out = bench.bench_run(repeats=2)
     assert len(calls) == 3  # one warm-up, two timed
     assert calls[0][2:5] == ["caudal", "run", "--no-progress"] and calls[0][-1] != calls[1][-1]
     assert out["run_seconds"] == min(out["runs"]) and len(out["runs"]) == 2
 
-    monkeypatch.setattr(bench.subprocess, "run", lambda cmd, **kw: subprocess.CompletedProcess(
+    monkeypatch.setattr(commands.subprocess, "run", lambda cmd, **kw: subprocess.CompletedProcess(
         cmd, 2, "", "caudal: error: bad"))
     failed = bench.bench_run(repeats=1)
     assert failed["run_seconds"] is None and "bad" in failed["note"]

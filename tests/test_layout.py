@@ -5,8 +5,7 @@ still a dependency) and in ``TYPE_CHECKING`` blocks (a type that lives in the wr
 layout error as well), so a loop fails here even if Python happens to tolerate it at run time.
 The layers are stated in :data:`LAYERS` and in docs/architecture.md: a module may import from
 its own layer and the layers below, never from one above. And every module is short enough to
-read at once (:data:`MAX_MODULE_LINES`), but for the named exceptions of
-:data:`LONG_MODULES_BEING_SPLIT`.
+read at once (:data:`MAX_MODULE_LINES`).
 """
 
 from __future__ import annotations
@@ -38,15 +37,6 @@ config < simulation < output < sweep < validation < paper, pages < api < cli."""
 MAX_MODULE_LINES = 600
 """Most lines a module of caudal may have: one that is longer is split into cohesive modules
 (a package where a job outgrows a file), its old import path re-exporting the public names."""
-
-LONG_MODULES_BEING_SPLIT: dict[str, str] = {
-    "caudal/bench.py": "the benchmarks: being edited now; to be split next",
-}
-"""The known exceptions to :data:`MAX_MODULE_LINES` (path from the repository root -> why): files
-longer than the limit that are being edited elsewhere and are to be split. An entry is removed
-when its file is split; :func:`test_the_long_module_allowance_is_not_stale` fails on an entry
-whose file is already within the limit, so the list cannot outlive its reason."""
-
 
 def _module(path: Path, root: Path) -> str:
     parts = list(path.relative_to(root.parent).with_suffix("").parts)
@@ -181,23 +171,9 @@ def _line_count(path: Path) -> int:
 
 
 def test_every_module_is_short_enough_to_read() -> None:
-    """Every module under caudal/ has at most :data:`MAX_MODULE_LINES` lines, but for the known
-    exceptions of :data:`LONG_MODULES_BEING_SPLIT`."""
+    """Every module under caudal/ has at most :data:`MAX_MODULE_LINES` lines."""
     too_long = {path.relative_to(ROOT.parent).as_posix(): lines
                 for path in sorted(ROOT.rglob("*.py"))
                 if (lines := _line_count(path)) > MAX_MODULE_LINES}
-    unexpected = {name: lines for name, lines in too_long.items()
-                  if name not in LONG_MODULES_BEING_SPLIT}
-    assert not unexpected, f"longer than {MAX_MODULE_LINES} lines, split them: {unexpected}"
+    assert not too_long, f"longer than {MAX_MODULE_LINES} lines, split them: {too_long}"
 
-
-def test_the_long_module_allowance_is_not_stale() -> None:
-    """Each exception of :data:`LONG_MODULES_BEING_SPLIT` exists and is still over the limit:
-    once a file is split (or shortened) its entry must go."""
-    for name in LONG_MODULES_BEING_SPLIT:
-        path = ROOT.parent / name
-        assert path.is_file(), f"{name} no longer exists: remove it from LONG_MODULES_BEING_SPLIT"
-        lines = _line_count(path)
-        assert lines > MAX_MODULE_LINES, (
-            f"{name} has {lines} lines, within the limit of {MAX_MODULE_LINES}: remove it from "
-            "LONG_MODULES_BEING_SPLIT")
