@@ -65,6 +65,13 @@ USAGE
     venv/bin/python pterasoftware_reference.py --ar 2 4 8 32 --steps 40 80 160 \
         --cases paper heave --nc 6 --ns-per-ar 2 --ns-min 8 --ns-max 32 --cycles 5
     venv/bin/python pterasoftware_reference.py --summarize          # tables only
+    venv/bin/python pterasoftware_reference.py --one --ar 2 --steps 80 --cycles 3 \
+        --cases paper --ns-min 20 --ns-max 20
+        # one run, no CSV: a JSON line on stdout with C_T, C_P and the wall
+        # seconds of the solver alone and of the whole case (build, kinematics
+        # check, solve, post-process); --warm-up first runs 3 steps of the same
+        # mesh so that numba's compilation is not timed.  Used by
+        # lattice_vs_pterasoftware.py.
     Spanwise panels = clip(round(ns_per_ar * AR), ns_min, ns_max), cosine spaced.
     Rows are appended to --out (default pterasoftware_reference.csv) as each run
     finishes; the ratio CSV (--ratios-out) is rebuilt from the whole of --out at
@@ -183,8 +190,10 @@ def build_movement(
     chordwise_spacing: str,
     spanwise_spacing: str,
     max_wake_cycles: int | None,
+    num_steps: int | None = None,
 ):
-    """Builds the PteraSoftware Movement for one run."""
+    """Builds the PteraSoftware Movement for one run (num_steps: instead of
+    cycles * steps_per_cycle + 1)."""
     span = aspect_ratio * CHORD
     # The camber line of NACA 0012 is straight, so the VLM sees a flat plate.
     airfoil = ps.geometry.airfoil.Airfoil(name="naca0012")
@@ -255,7 +264,8 @@ def build_movement(
         airplane_movements=[airplane_movement],
         operating_point_movement=op_movement,
         delta_time=PERIOD / steps_per_cycle,
-        num_steps=cycles * steps_per_cycle + 1,  # t = 0 .. cycles*T inclusive
+        # t = 0 .. cycles*T inclusive
+        num_steps=num_steps if num_steps else cycles * steps_per_cycle + 1,
         max_wake_cycles=max_wake_cycles,
     )
     return movement
@@ -444,6 +454,7 @@ def run_one(args, case: str, aspect_ratio: float, steps: int, log):
         averaged_cycles=1,  # the last simulated cycle, cycle number `cycles`
         averaged_cycle_index=args.cycles,
         wall_seconds=round(wall, 1),
+        solver_seconds=wall,
         max_alpha_deg=round(max_alpha, 4),
         wake="free" if args.free_wake else "prescribed",
         chordwise_spacing=args.chordwise_spacing,
@@ -474,6 +485,44 @@ def run_one(args, case: str, aspect_ratio: float, steps: int, log):
         f"per={res['periodicity']:.2e} alpha_max={max_alpha:.3f} wall={wall:.0f}s"
     )
     return row
+
+
+def run_json(args) -> int:
+    """The --one mode: one run, its numbers as a JSON line on stdout."""
+    import json
+
+    def log(msg):
+        print(f"[{_dt.datetime.now():%H:%M:%S}] {msg}", file=sys.stderr, flush=True)
+
+    case, ar, steps = args.cases[0], args.ar[0], args.steps[0]
+    warm_up_seconds = None
+    if args.warm_up:
+        t0 = time.perf_counter()
+        theta0 = THETA0 if case == "paper" else 0.0
+        ns = spanwise_panels(ar, args.ns_per_ar, args.ns_min, args.ns_max)
+        short = build_movement(ar, theta0, steps, 1, args.nc, ns,
+                               args.chordwise_spacing, args.spanwise_spacing,
+                               args.max_wake_cycles, num_steps=3)
+        problem = ps.problems.UnsteadyProblem(movement=short, only_final_results=False)
+        ps.unsteady_ring_vortex_lattice_method.UnsteadyRingVortexLatticeMethodSolver(
+            unsteady_problem=problem
+        ).run(prescribed_wake=not args.free_wake, calculate_streamlines=False,
+              show_progress=False)
+        warm_up_seconds = time.perf_counter() - t0
+        log(f"warm-up (3 steps) {warm_up_seconds:.1f} s")
+    t0 = time.perf_counter()
+    row = run_one(args, case, ar, steps, log)
+    whole = time.perf_counter() - t0
+    print(json.dumps(dict(
+        case=row["case"], aspect_ratio=ar, steps_per_cycle=steps, cycles=args.cycles,
+        chordwise_panels=args.nc, spanwise_panels=row["spanwise_panels"],
+        wake=row["wake"], C_T=row["C_T"], C_P=row["C_P"],
+        C_P_panel_route=row["C_P_panel_route"], periodicity=row["periodicity"],
+        solver_seconds=row["solver_seconds"], whole_seconds=whole,
+        warm_up_seconds=warm_up_seconds, pterasoftware_version=_ps_version(),
+        python=platform.python_version(),
+    )), flush=True)
+    return 0
 
 
 def _ps_version() -> str:
@@ -758,11 +807,19 @@ def main(argv=None) -> int:
                     "append _st<value> to the case name in the CSV")
     ap.add_argument("--summarize", action="store_true",
                     help="only print markdown tables from --out and exit")
+    ap.add_argument("--one", action="store_true",
+                    help="run the first of --cases, --ar, --steps only, write no CSV and "
+                    "print one JSON line (C_T, C_P, wall seconds) on stdout; the log "
+                    "goes to stderr")
+    ap.add_argument("--warm-up", action="store_true",
+                    help="with --one: first run 3 steps of the same mesh (not timed)")
     args = ap.parse_args(argv)
     args.case_suffix = select_motion(args.st_te)
     if args.summarize:
         print(summarize(args.out))
         return 0
+    if args.one:
+        return run_json(args)
 
     def log(msg):
         print(f"[{_dt.datetime.now():%H:%M:%S}] {msg}", flush=True)
