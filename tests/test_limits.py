@@ -124,13 +124,15 @@ def small_machine(monkeypatch):
 @pytest.fixture
 def no_flow(monkeypatch):
     """Any attempt to compute is a failure: the limits come first."""
+    import caudal.simulation.free as free_module
     import caudal.simulation.run as run_module
 
     def flow(*args, **kwargs):
         raise AssertionError("the flow must not start")
 
     monkeypatch.setattr(run_module, "simulate_flow", flow)
-    monkeypatch.setattr(run_module, "simulate_free_joints", flow)
+    # imported by the run where a case has free joints: patched where it is found
+    monkeypatch.setattr(free_module, "simulate_free_joints", flow)
 
 
 def test_the_python_api_applies_the_limits(no_flow, big_machine) -> None:
