@@ -183,18 +183,26 @@ def strip_loads(strip: _Strip, i: int, geo: StepGeometry, pose: Pose, w: float, 
     """Y [N/m] and M about the pivot [N m/m] of a strip at step i (BDF2 of its impulse, the
     Froude-Krylov force ``rho A dw/dt`` of its onset included) for the body at ``pose``
     (relative to fluid at rest) in the onset ``i w`` [m/s] accelerating at ``dw`` [m/s^2]."""
+    force, mom = strip_force(strip, i, geo, pose, w, dw, dt)
+    return force.imag, mom
+
+
+def strip_force(strip: _Strip, i: int, geo: StepGeometry, pose: Pose, w: float, dw: float,
+                dt: float) -> tuple[complex, float]:
+    """:func:`strip_loads` with the whole force: ``X + i Y`` [N/m] (complex, water's frame)
+    and M about the pivot [N m/m]."""
     rel = relative_pose(pose, 1j * w)
     g_new = shed_strength(strip.foil, geo, strip.basis, rel.velocity, rel.yaw_rate)
     p, lp = geometry_impulse(strip.foil, geo, strip.added, rel, g_new)
     p += strip.p_offset
     lp += strip.l_offset - float(np.imag(np.conj(pose.pivot) * strip.p_offset))
     body = strip.foil.body
-    force = 1j * strip.settings.density * body.area * dw
+    fk = 1j * strip.settings.density * body.area * dw
     arm = pose.rotation * (body.centroid - strip.foil.pivot_x)
-    fy = -complex(_ddt(strip.p, i, p, dt)).imag + force.imag
+    force = -complex(_ddt(strip.p, i, p, dt)) + fk
     mom = (-float(_ddt(strip.lp, i, lp, dt).real) - (rel.pivot_velocity.conjugate() * p).imag
-           + float(np.imag(np.conj(arm) * force)))
-    return fy, mom
+           + float(np.imag(np.conj(arm) * fk)))
+    return force, mom
 
 
 def _trial(fm: _Fin, i: int, y: FloatArray, geos: Sequence[StepGeometry],

@@ -57,7 +57,8 @@ from caudal.flow.march import (
 )
 
 __all__ = ["FreeBody", "FreeSwimResult", "simulate_free_swimming", "slender_body_added_mass",
-           "cross_flow_drag", "check_periodic", "joint_loads", "PERIODIC_TOLERANCE"]
+           "cross_flow_drag", "check_periodic", "joint_loads", "body_fin_pose",
+           "PERIODIC_TOLERANCE"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -267,15 +268,23 @@ def _rates(mr: _March, i: int, y: FloatArray) -> FloatArray:
 
 def _pose(mr: _March, i: int, y: FloatArray, v: FloatArray) -> Pose:
     """The fin's pose at step i for the body at ``y`` moving at ``v``."""
-    h, hd, th, thd = mr.rel[i]
+    return body_fin_pose(mr.body, mr.rel[i], y, v, mr.foil.pivot_x)
+
+
+def body_fin_pose(body: FreeBody, rel: FloatArray, y: FloatArray, v: FloatArray,
+                  pivot_x: float) -> Pose:
+    """The pose of a fin section whose pivot lies at body abscissa ``pivot_x`` [m], for the body
+    at ``y`` = (X, Y, psi) [m, m, rad] moving at ``v`` and the driven joints at ``rel`` = (h,
+    dh/dt, theta, dtheta/dt) [m, m/s, rad, rad/s] (water's frame)."""
+    h, hd, th, thd = rel
     psi, omega = float(y[2]), float(v[2])
     e_psi = complex(math.cos(psi), math.sin(psi))
-    lever = e_psi * complex(-mr.body.joint_offset, h)
+    lever = e_psi * complex(-body.joint_offset, h)
     pivot = complex(y[0], y[1]) + lever
     pivot_vel = complex(v[0], v[1]) + 1j * omega * lever + e_psi * 1j * hd
     angle, rate = psi + th, omega + thd
     rot = complex(math.cos(angle), math.sin(angle))
-    arm = rot * mr.foil.pivot_x
+    arm = rot * pivot_x
     return Pose(pivot - arm, rot, (pivot_vel - 1j * rate * arm) / rot, rate, pivot, pivot_vel)
 
 
