@@ -178,3 +178,32 @@ def test_a_long_fin_swims_as_fast_as_the_strips() -> None:
                         1.0)
     assert 0.25 < line < 0.45
     assert strip > line > strip * (1 - 1 / 20), (line, strip)
+
+
+def test_a_free_swimmer_on_the_lifting_line_through_simulate() -> None:
+    """The example robot (examples/robot_free.toml) on the lifting line through
+    :func:`caudal.simulation.simulate`, coarse: its table is the body's time series', it starts
+    from the clamped lifting line's self-propelled speed, and it says which fin model it
+    marched."""
+    import tomllib
+    from pathlib import Path
+
+    from caudal.simulation import simulate
+    from caudal.simulation.free_swim import first_harmonic
+
+    path = Path(__file__).resolve().parent.parent / "examples" / "robot_free.toml"
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    data["physics"] = {"finite_span": "lifting_line"}
+    data["numerics"] = {"cycles": 4, "steps_per_cycle": 32, "span_stations": 2}
+    result = simulate(case_from_dict(data))
+    table = result.summary()["free_swimming"]
+    assert table["clamped_speed"] == result.self_propulsion["speed"]
+    assert result.case.fluid.speed == pytest.approx(table["mean_speed"])
+    assert any("lifting line" in note and "free swimming" in note for note in result.notes)
+    series = result.timeseries()
+    t, y = series["t"][0], series["body_y"][0]
+    win = _last_cycle(t, 1 / 15.0)
+    assert float(np.mean(series["body_surge"][0][win])) == pytest.approx(table["mean_speed"])
+    assert first_harmonic(t[win], y[win], 15.0)[0] == pytest.approx(table["sway_recoil"],
+                                                                     rel=1e-2)
+    assert 0.0 < table["yaw_recoil"] < 2.0 and table["cycles"] >= 4

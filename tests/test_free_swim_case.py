@@ -72,7 +72,7 @@ def test_linear_model_predicts_small_recoil() -> None:
 
 
 @pytest.mark.parametrize(("change", "key"), [
-    ({"physics": {"finite_span": "lifting_line"}}, "physics.finite_span"),
+    ({"physics": {"finite_span": "vortex_lattice"}}, "physics.finite_span"),
     ({"robot": {"self_propelled": False}}, "robot.free_swimming"),
     ({"robot": {"joint_offset": None}}, "robot.joint_offset"),
     ({"robot": {"body_diameter": None}}, "robot.body_diameter"),
@@ -92,29 +92,30 @@ def test_what_is_not_built_is_refused_naming_the_key(change: dict[str, Any], key
     assert info.value.key == key, str(info.value)
 
 
-@pytest.mark.parametrize("physics", [{"finite_span": "lifting_line"},
-                                     {"finite_span": "vortex_lattice"}, {}])
-def test_a_fin_model_other_than_strips_is_refused_naming_both_keys(physics: dict[str, Any]
-                                                                   ) -> None:
-    """The lifting line (given, or a fin's default) and the vortex lattice with a free body:
-    one clear refusal naming physics.finite_span and robot.free_swimming, before any work."""
+def test_the_vortex_lattice_is_refused_naming_both_keys() -> None:
+    """The vortex lattice with a free body: one clear refusal naming physics.finite_span and
+    robot.free_swimming and the two fin models that are built, before any work."""
     data = copy.deepcopy(CASE)
-    data["physics"] = physics
+    data["physics"] = {"finite_span": "vortex_lattice"}
     with pytest.raises(CaseError) as info:
         case_from_dict(data)
     text = str(info.value)
     assert info.value.key == "physics.finite_span"
-    assert "robot.free_swimming" in text and '"strip"' in text
-    assert repr(physics.get("finite_span", "lifting_line")) in text
+    assert "robot.free_swimming" in text and '"strip"' in text and '"lifting_line"' in text
+    assert "'vortex_lattice'" in text
 
 
-def test_the_cli_refuses_a_lifting_line_free_swimmer(tmp_path: Path) -> None:
+@pytest.mark.parametrize("physics", [{"finite_span": "lifting_line"}, {}])
+def test_the_lifting_line_is_taken_given_or_by_default(physics: dict[str, Any]) -> None:
+    data = copy.deepcopy(CASE)
+    data["physics"] = physics
+    assert case_from_dict(data).physics.finite_span == "lifting_line"
+
+
+def test_the_cli_refuses_a_vortex_lattice_free_swimmer(tmp_path: Path) -> None:
     path = tmp_path / "free.toml"
-    path.write_text((ROOT / "examples" / "robot.toml").read_text(encoding="utf-8")
-                    + "\n", encoding="utf-8")
-    text = path.read_text(encoding="utf-8").replace(
-        "self_propelled = true", "self_propelled = true\nfree_swimming = true\n"
-        "body_length = 0.255\nbody_diameter = 0.057\nyaw_inertia = 1e-3\njoint_offset = 0.12")
+    text = (ROOT / "examples" / "robot_free.toml").read_text(encoding="utf-8").replace(
+        'finite_span = "strip"', 'finite_span = "vortex_lattice"')
     path.write_text(text, encoding="utf-8")
     proc = subprocess.run([sys.executable, "-m", "caudal", "run", str(path), "--out",
                            str(tmp_path / "out"), "--no-progress"], capture_output=True,

@@ -44,8 +44,9 @@ ROBOT_KEYS: dict[str, Key] = {
     "free_swimming": Key(bool, False, BOOL, "-",
                          "Make the body a rigid body free in surge, sway and yaw, marched with "
                          "the fin and its wake from the clamped self-propelled speed until "
-                         "periodic (needs self_propelled, the body keys below, and 2-D strips: "
-                         'physics.finite_span = "strip").'),
+                         "periodic (needs self_propelled, the body keys below, and the fin on "
+                         'the lifting line or on 2-D strips: physics.finite_span = '
+                         '"lifting_line" or "strip").'),
     "body_length": Key(float, None, POSITIVE, "m",
                        "Length of the body (free_swimming): the cross-flow drag acts along it, "
                        "and the slender-body added mass integrates over it."),
@@ -261,10 +262,10 @@ def robot_to_dict(robot: Robot) -> dict[str, Any]:
 
 
 def check_free_swimming(robot: Robot, foil: Any, physics: Any, joints: tuple[Any, ...]) -> None:
-    """Refuse what a free-swimming robot does not have built: the lifting line and the vortex
-    lattice (the free body is marched with the 2-D section, strips of the fin's span), free
-    joints, leading-edge shedding, the fin's profile drag and the NACA section (whose release
-    rule the free march does not take). ``foil``, ``physics``: the case's
+    """Refuse what a free-swimming robot does not have built: the vortex lattice (the free
+    body is marched with the 2-D section, strips of the fin's span, or with the lifting line's
+    strips), free joints, leading-edge shedding, the fin's profile drag and the NACA section
+    (whose release rule the free march does not take). ``foil``, ``physics``: the case's
     :class:`caudal.config.model.Foil` and :class:`~caudal.config.model.Physics`.
 
     Raises
@@ -274,12 +275,11 @@ def check_free_swimming(robot: Robot, foil: Any, physics: Any, joints: tuple[Any
     """
     if not robot.free_swimming:
         return
-    if physics.finite_span != "strip":
-        default = (" (a fin's default when physics.finite_span is left out)"
-                   if physics.finite_span == "lifting_line" else "")
-        raise CaseError("physics.finite_span", f"{physics.finite_span!r}{default} is not built "
-                        'with robot.free_swimming = true yet; set physics.finite_span = "strip" '
-                        '(2-D sections times foil.span, foil.planform = "rectangular") or '
+    if physics.finite_span not in ("strip", "lifting_line"):
+        raise CaseError("physics.finite_span", f"{physics.finite_span!r} is not built "
+                        'with robot.free_swimming = true yet; set physics.finite_span = '
+                        '"lifting_line" (the fin\'s strips with the 3-D correction) or "strip" '
+                        '(2-D sections times foil.span, foil.planform = "rectangular"), or '
                         "robot.free_swimming = false")
     if joints:
         raise CaseError(f"joints.{joints[0].name}", "free joints are not built for a "

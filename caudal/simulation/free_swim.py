@@ -5,11 +5,14 @@ The run, in three parts:
 1. the clamped self-propelled search (:func:`caudal.simulation.robot.self_propel`) gives the
    first guess of the mean speed, ``clamped_speed``;
 2. the body, its fin and the wake are marched together from that speed
-   (:func:`caudal.flow.free_body.simulate_free_swimming`, the 2-D section with the fin's span
-   ``foil.span`` multiplying its loads, mass and inertia: strips without tip losses) for at most
-   :data:`SETTLE` surge time constants, its mean speed extrapolated on the way
-   (:func:`caudal.flow.free_settle.settle_free_swimming`) and stopped once the tests below pass,
-   and the march is refused unless periodic: the recoil's
+   (``physics.finite_span = "strip"``: :func:`caudal.flow.free_body.simulate_free_swimming`,
+   the 2-D section with the fin's span ``foil.span`` multiplying its loads, mass and inertia,
+   strips without tip losses; ``"lifting_line"``: :func:`caudal.flow.free_span.
+   simulate_free_span`, the lifting line's strips with their 3-D correction) for at most
+   :data:`SETTLE` surge time constants, stopped once the tests below pass (on 2-D strips its
+   mean speed extrapolated on the way, :func:`caudal.flow.free_settle.settle_free_swimming`;
+   not on the lifting line, whose strips' wakes and outer wake's spacing would have to move
+   with the speed), and the march is refused unless periodic: the recoil's
    first harmonics within :data:`caudal.flow.free_body.PERIODIC_TOLERANCE` from one cycle to the
    next and the mean speed, extrapolated geometrically from its last three cycle means, within
    :data:`SPEED_TOLERANCE` of its limit;
@@ -57,8 +60,9 @@ from caudal.flow.free_body import (
     slender_body_added_mass,
 )
 from caudal.flow.free_settle import settle_free_swimming
+from caudal.flow.free_span import simulate_free_span
 from caudal.flow.kinematics import HarmonicMotion
-from caudal.simulation.build import flow_inputs
+from caudal.simulation.build import flow_inputs, span_inputs
 from caudal.simulation.robot import GRAVITY, battery, self_propel
 
 __all__ = ["swim_free", "free_body_of", "march_cycles", "first_harmonic", "free_swimming_cost",
@@ -75,9 +79,10 @@ MAX_CYCLES = 400
 SPEED_TOLERANCE = 2.5e-3
 """Largest change of the mean speed still to come, extrapolated from the last three cycles [-]
 (the clamped search's tolerance, :data:`caudal.simulation.robot.TOLERANCE`)."""
-FREE_NOTE = ("free swimming (2-D strips times foil.span): the loads, metrics, joint designs and "
+FREE_NOTE = ("free swimming ({model}): the loads, metrics, joint designs and "
              "battery table are the clamped body's at the free mean speed (the recoil's price); "
              "the free body's are in free_swimming and the body_* time series")
+_MODELS = {"strip": "2-D strips times foil.span", "lifting_line": "the fin on the lifting line"}
 
 
 def free_body_of(case: Case) -> FreeBody:
@@ -171,13 +176,24 @@ def _march(case: Case, body: FreeBody, speed: float) -> tuple[FreeSwimResult, in
     assert isinstance(motion, HarmonicMotion) and case.numerics.steps_per_cycle is not None
     spc = int(round(case.numerics.steps_per_cycle))
     cycles = march_cycles(case, body, speed)
-    inputs = flow_inputs(update_case(case, {"fluid.speed": speed}))
-    settings = dataclasses.replace(inputs.settings, n_steps=cycles * spc, snapshot_steps=())
     least = (case.numerics.cycles or 0) * spc  # the clamped run's length: the body_* series' rows
     tau = surge_time_constant(body, speed, case.fluid.density)
     beats = tau / motion.period
-    res = settle_free_swimming(inputs.foil, motion, settings, body, spc, lambda r: (
-        r.time.size > least and _settled(r, motion.period, case.foil.chord, spc, beats)))
+
+    def settled(r: FreeSwimResult) -> bool:
+        return r.time.size > least and _settled(r, motion.period, case.foil.chord, spc, beats)
+
+    at_speed = update_case(case, {"fluid.speed": speed})
+    if case.physics.finite_span == "lifting_line":
+        span = span_inputs(at_speed)
+        strips = [dataclasses.replace(s, n_steps=cycles * spc, snapshot_steps=())
+                  for s in span.settings]
+        res = simulate_free_span(span.foils, span.planform, span.span, motion, strips, body,
+                                 settled, spc).free
+    else:
+        inputs = flow_inputs(at_speed)
+        settings = dataclasses.replace(inputs.settings, n_steps=cycles * spc, snapshot_steps=())
+        res = settle_free_swimming(inputs.foil, motion, settings, body, spc, settled)
     check_periodic(res, motion.period, case.foil.chord)
     remaining = _speed_remaining(res, spc, beats)
     if not remaining <= SPEED_TOLERANCE:
@@ -284,7 +300,8 @@ def swim_free(case: Case, search_run: Run, designed_run: Run) -> Any:
         table["clamped_power"] = float(clamped_table["power"])
     return dataclasses.replace(clamped, self_propulsion=search, free_swimming=table,
                                body_motion=_body_columns(res, clamped.flow.time.size),
-                               notes=(*clamped.notes, FREE_NOTE))
+                               notes=(*clamped.notes, FREE_NOTE.format(model=_MODELS.get(
+                                   str(case.physics.finite_span), "2-D strips"))))
 
 
 def free_battery(case: Case, power: float, speed: float) -> dict[str, float]:
