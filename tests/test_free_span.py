@@ -168,7 +168,7 @@ def test_a_long_fin_swims_as_fast_as_the_strips() -> None:
     (this motion at 0.5 m/s, reduced frequency 0.44: the clamped lifting line's thrust is 1.1 %
     below the strips' at AR 20, 16 % at AR 3); with a quadratic drag the speed goes as the
     thrust's square root: the lifting line is slower, by less than ``1 / AR`` (5 %; measured
-    0.6 % at 32 steps per cycle, 2 stations)."""
+    0.4 % at 32 steps per cycle, 2 stations, 8 cycles)."""
     span, cycles, speed = 1.4, 8, 0.33
     body = _body(span, mass=20.0, added_sway=10.0, yaw_inertia=2.0, added_yaw=1.0,
                  joint_offset=0.5, length=1.0, drag_area=0.022, heading_period=2.0)
