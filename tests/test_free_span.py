@@ -207,3 +207,16 @@ def test_a_free_swimmer_on_the_lifting_line_through_simulate() -> None:
     assert first_harmonic(t[win], y[win], 15.0)[0] == pytest.approx(table["sway_recoil"],
                                                                      rel=1e-2)
     assert 0.0 < table["yaw_recoil"] < 2.0 and table["cycles"] >= 4
+
+
+def test_mismatched_strips_and_other_release_rules_are_refused() -> None:
+    span = 0.21
+    inputs = span_inputs(_case(span, 3))
+    body = _body(span)
+    with pytest.raises(ValueError, match="one foil and one settings per station"):
+        simulate_free_span(inputs.foils[:1], inputs.planform, inputs.span, inputs.motion,
+                           inputs.settings, body)
+    other = [dataclasses.replace(s, release_rule="body") for s in inputs.settings]
+    with pytest.raises(ValueError, match="release_rule"):
+        simulate_free_span(inputs.foils, inputs.planform, inputs.span, inputs.motion, other,
+                           body)

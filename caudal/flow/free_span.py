@@ -79,7 +79,7 @@ class FreeSpanResult:
         The body's record (:class:`caudal.flow.free_body.FreeSwimResult`); its water impulse
         and angular impulse are the whole fin's divided by the span (module notes), so that
         ``span * water_impulse`` is the whole fin's and :func:`caudal.flow.free_body.
-        joint_loads` applies.
+        joint_loads` applies; its shed circulation and wake are the mid-span strip's.
     weight : ndarray, shape (N,)
         The span weights [m].
     onset, circulation : ndarray, shape (n + 1, N)
