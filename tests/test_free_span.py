@@ -86,8 +86,8 @@ def test_momentum_is_conserved_without_drag() -> None:
     ``sum_j w_j w_j Re(P_j + rho A_j dZ_A/dt)`` (the uniform onset carrying each strip's
     vortex system across its impulse's arm: the lifting line's outer wake does not return it),
     conserved to the march's second order: its drift falls fourfold as the step halves (the
-    integral by the trapezoidal rule, the march's rates by BDF2), without the onset's moment it
-    does not."""
+    integral by the trapezoidal rule, the march's rates by BDF2); without the onset's moment the
+    drift stays more than four times the fine step's."""
     span = 0.21  # AR 3
     drifts = []
     for spc in (32, 64):
@@ -97,7 +97,8 @@ def test_momentum_is_conserved_without_drag() -> None:
         total, turned = _conserved(res, case.fluid.density)
         scale = np.max(np.abs(total), axis=0)
         drift = np.max(np.abs(total - total[0]), axis=0)
-        assert np.all(drift[:2] <= 1e-5 * scale[:2]), (drift, scale)  # Newton: 1e-9 chords
+        # the Newton tolerance (1e-9 chord a step) accumulated: 2e-8 to 3e-6 of the scale measured
+        assert np.all(drift[:2] <= 1e-5 * scale[:2]), (drift, scale)
         assert drift[2] <= 5e-3 * scale[2], (drift, scale)
         drifts.append(drift[2])
     assert free.surge[-1] > 1.2 * free.surge[0] and np.ptp(free.heading) > math.radians(2)
@@ -137,9 +138,10 @@ def _clamped_thrust(case: Any, strip: bool = False) -> tuple[float, float, Any]:
 def test_a_very_heavy_body_swims_at_the_clamped_lifting_line_speed() -> None:
     """1e5 times the fin's mass (1e3 times its added mass), a large yaw inertia, the drag that
     the clamped lifting-line fin's mean thrust balances at 0.5 m/s: the free body's mean speed
-    stays 0.5 m/s (within 1 %), the fin pushes it with that drag and its joints deliver the
-    clamped fin's power. At AR 3 the strips' thrust is 16 % above the lifting line's: the
-    test tells the two apart."""
+    stays 0.5 m/s (within 1 %; so heavy a body cannot move much in four cycles, so this is not
+    the discriminating check), the fin pushes it with that drag (which a wrong thrust would not
+    balance) and its joints deliver the clamped fin's power. At AR 3 the strips' thrust is 16 %
+    above the lifting line's: the test tells the two apart."""
     span = 0.21
     case = _case(span, 4, motion=HEAVING)
     thrust, power, _ = _clamped_thrust(case)

@@ -338,9 +338,8 @@ def _span_physics(data: Mapping[str, Any], foil: Foil, physics: Physics) -> Phys
         raise CaseError("physics.finite_span", '"strip" is the root section\'s 2-D loads times '
                         "the span, which is the fin only when every section has the root "
                         'chord: it takes foil.planform = "rectangular", not '
-                        f'{show(foil.planform)}; use "lifting_line" (free joints included; '
-                        "a free-swimming robot, which takes strips only: a rectangular fin of "
-                        "the same span and area)")
+                        f'{show(foil.planform)}; use "lifting_line" (free joints and a '
+                        "free-swimming robot included)")
     elif "span_control" in data.get("physics", {}) and physics.span_control != "line":
         raise CaseError("physics.span_control", 'is the lifting line\'s; "strip" sections have '
                         'no 3-D correction to place (remove it, or finite_span = '
