@@ -138,6 +138,27 @@ def test_an_observer_at_every_step_keeps_the_python_march(monkeypatch: pytest.Mo
     assert seen == list(range(9))
 
 
+def test_a_run_handed_to_the_python_march_is_observed_once(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A compiled run whose wake outgrows the direct sums goes back to the Python march from the
+    start; the steps the compiled march had already observed are not observed twice."""
+    from caudal.flow import compiled_coupled
+
+    joints, settings = CASES["free_yaw_parallel_damped"]
+    real = compiled_coupled.coupled_range
+
+    def outgrown(wake, joints_, body, scalars, time, drive_x, first, last):  # type: ignore[no-untyped-def]
+        status = real(wake, joints_, body, scalars, time, drive_x, first, last)
+        return compiled_coupled.NEEDS_TREE if last >= 48 else status
+
+    monkeypatch.setattr(compiled_coupled, "coupled_range", outgrown)
+    seen: list[int] = []
+    steps = (0, 12, 24, 60, 90)
+    simulate_coupled(v.make_foil(), MOTION, settings, joints,
+                     observer=lambda i, *_: seen.append(i), observe_steps=steps)
+    assert seen == list(range(STEPS + 1))  # the Python march, once, at every step
+
+
 def test_a_naca_section_keeps_the_python_march(monkeypatch: pytest.MonkeyPatch) -> None:
     """What the compiled prescribed march does not cover (a NACA section's map) is not compiled
     here either; the Python march runs it."""

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Collection
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -211,6 +212,7 @@ def _march_compiled(foil: Foil, motion: Motion, settings: FlowSettings, coupled:
     stops, _ = compiled.pauses(n, observed | snap_steps, None, progress is not None)
     body_outline = outline(foil.cmap)
     snaps: list[WakeSnapshot] = []
+    seen: list[tuple[Any, ...]] = []  # given to the observer once the march has not fallen back
     first = 0
     for i in stops:
         status = compiled_coupled.coupled_range(wake, joints, body, scalars, time, drive_x,
@@ -224,14 +226,17 @@ def _march_compiled(foil: Foil, motion: Motion, settings: FlowSettings, coupled:
             pose = step_pose(foil, settings, float(time[i]), joints.x[i], joints.v[i])
             count = wake.count
             if i in observed and observer is not None:
-                observer(i, pose, wake.zeta[:count].copy(), wake.gamma[:count].copy(),
-                         np.zeros(count, bool))
+                seen.append((i, pose, wake.zeta[:count].copy(), wake.gamma[:count].copy(),
+                             np.zeros(count, bool)))
             if i in snap_steps:
                 snaps.append(WakeSnapshot(float(time[i]), wake.z[:count].copy(),
                                           wake.gamma[:count].copy(),
                                           to_inertial(body_outline, pose)))
         if progress is not None:
             progress(i / n if n else 1.0)
+    if observer is not None:  # a run handed to the Python march is observed there, once
+        for args in seen:
+            observer(*args)
     return _Record(time, (joints.x, joints.v, joints.a),
                    (wake.impulse, wake.angular_impulse, wake.shed, wake.suction),
                    (joints.fy, joints.mom, joints.res), tuple(snaps),
