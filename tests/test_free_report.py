@@ -29,10 +29,12 @@ def test_water_does_no_work_on_a_spring_only_joint(free_yaw) -> None:
     win = cycle_window(t, free_yaw.case.motion.period, 2)
     power = moment * rate
     work, absolute = win.mean(power), win.mean(np.abs(power))
-    # zero in a periodic state; the chaotic far wake keeps two cycles from repeating exactly:
-    # this run's forward speed changed by 1e-15 to 1e-14 relative (13 runs per march) gives
-    # |work| from 0.02 % to 0.47 % of the absolute on the Python march, 0.02 % to 0.41 % on the
-    # compiled one, 1.06 % on the compiled one unchanged; a wrong sign or lost term gives ~100 %
+    # zero in a periodic state; the chaotic far wake keeps cycles from repeating exactly, and
+    # the undamped joint trades energy with it from cycle to cycle: on the compiled march the
+    # water's work per cycle is +0.37, +0.37, -1.93, +2.05, +0.09 % of the absolute over cycles
+    # 2-6 (1.06 % over the last two), and the forward speed changed by 1e-15 to 1e-14 relative
+    # (13 runs per march) gives 0.02-0.47 % (Python march) and 0.02-0.41 % (compiled) over the
+    # last two; a wrong sign or a lost term gives ~100 %
     assert abs(work) < 0.015 * absolute
     # the drive's load is the parallel spring's, -k theta, to the solver's residual
     scale = float(np.max(np.abs(m_a)))
