@@ -1,13 +1,23 @@
-"""design_joint output: the JSON contract, the text report, options and phase averaging."""
+"""design_joint output: the JSON contract, the text report, options and phase averaging; its
+stages (design_series, complete_design) and the rigid drive priced alone."""
 
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
 
-from caudal.drive import JointDesign, design_joint, format_design
+from caudal.config.motors import example_motor
+from caudal.drive import (
+    JointDesign,
+    complete_design,
+    design_joint,
+    design_series,
+    format_design,
+    rigid_battery_energy,
+)
 
 PERIOD = 0.9
 OMEGA = 2 * np.pi / PERIOD
@@ -58,6 +68,38 @@ def test_signals_for_plotting(design: JointDesign) -> None:
         assert np.mean(s.actuator_power) * PERIOD == pytest.approx(s.net_work, rel=1e-12)
     assert design.load_harmonics.amplitude.size == 11
     assert design.load_harmonics.higher_harmonic_share > 0.0
+
+
+def test_one_series_stage_gives_each_bounds_design_exactly() -> None:
+    """design_joint is complete_design of design_series: a series stage shared by two stiffness
+    bounds gives each the numbers design_joint gives it, to the last bit."""
+    t, x, f = signals(2)
+    motor = example_motor("yaw")
+    series = design_series(t, x, f, dof="rotational", period=PERIOD)
+    for k_min in (0.0, -math.inf):
+        alone = design_joint(t, x, f, dof="rotational", period=PERIOD, stiffness_min=k_min,
+                             motor=motor, speed=0.4)
+        shared = complete_design(series, stiffness_min=k_min, motor=motor, speed=0.4)
+        assert json.dumps(shared.to_dict()) == json.dumps(alone.to_dict())
+        assert shared.compliance_direct == alone.compliance_direct
+        assert shared.power_oscillation == alone.power_oscillation
+    assert series.feasible is alone.feasible
+    assert series.savable_fraction == alone.savable_fraction
+
+
+@pytest.mark.parametrize("whole_fin", [False, True])
+def test_rigid_drive_priced_alone_is_the_designs(whole_fin: bool) -> None:
+    """rigid_battery_energy gives the rigid drive of design_joint(..., motor=...) exactly."""
+    t, x, f = signals(2)
+    motor = example_motor("yaw")
+    design = design_joint(t, x, f, dof="rotational", motor=motor, speed=0.4,
+                          whole_fin=whole_fin)
+    assert design.electrical is not None
+    rigid = rigid_battery_energy(t, x, f, motor=motor, speed=0.4, whole_fin=whole_fin)
+    assert rigid.to_dict() == design.electrical["rigid"].to_dict()
+    assert rigid.energy.energy == design.electrical["rigid"].energy.energy > 0.0
+    with pytest.raises(ValueError, match="lp_points"):
+        rigid_battery_energy(t, x, f, motor=motor, lp_points=4)
 
 
 def test_format_design_reports_units_and_numbers(design: JointDesign) -> None:

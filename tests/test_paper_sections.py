@@ -9,8 +9,9 @@ import xarray as xr
 from caudal.config.parse import case_from_dict
 from caudal.drive import SCHEMES
 from caudal.paper.measured import QUANTITIES, drag_shift, experiment_section, tables
-from caudal.paper.readings import LoadHistory
+from caudal.paper.readings import LoadHistory, evaluate_readings, mass_study
 from caudal.paper.savings import drive_savings, savings_section
+from caudal.paper.span import battery_power
 from caudal.simulation import simulate
 
 NUMERICS = {"cycles": 3, "steps_per_cycle": 64, "average_cycles": 1}
@@ -63,3 +64,32 @@ def test_savings_negative_stiffness_never_saves_less(inviscid) -> None:
             assert ordinary[basis]["rigid"] == pytest.approx(0.0, abs=1e-12)
     text = "\n".join(savings_section({0.3: found}))
     assert "## What does save energy" in text and "fig_savings.png" in text
+
+
+def test_mass_study_reads_its_factor_one_from_the_baseline(inviscid) -> None:
+    """The mass factor 1 is the baseline reading: passed in, it is not designed again, and the
+    numbers are those designed afresh."""
+    hist = LoadHistory.from_columns(columns(inviscid), inviscid.case.motion.period)
+    baseline = evaluate_readings(hist)["baseline"]
+    shared = mass_study(hist, (1.0, 2.0), baseline=baseline)
+    assert repr(shared) == repr(mass_study(hist, (1.0, 2.0)))
+    assert shared[1.0]["lateral_compliance_opt"] == baseline["lateral"]["compliance_opt"]
+
+
+def test_span_battery_power_is_the_rigid_drives(inviscid) -> None:
+    """The fins' battery power: both rigid drives of design_joint with the example motors."""
+    import dataclasses
+
+    from caudal.config.motors import example_motor
+    from caudal.drive import actuator_load, design_joint
+
+    hist = LoadHistory.from_columns(columns(inviscid), inviscid.case.motion.period)
+    loads = {"lateral": (hist.heave, actuator_load(hist.inertial_force, hist.force_y)),
+             "rotational": (hist.pitch, actuator_load(hist.inertial_moment, hist.moment))}
+    energy = 0.0
+    for dof, joint in (("lateral", "sway"), ("rotational", "yaw")):
+        motor = dataclasses.replace(example_motor(joint), span=0.2)
+        design = design_joint(hist.time, *loads[dof], dof=dof, period=hist.period, motor=motor)
+        assert design.electrical is not None
+        energy += float(design.electrical["rigid"].energy.energy)
+    assert battery_power(hist, 0.2, per_metre=True) == energy / hist.period

@@ -24,7 +24,7 @@ from caudal.drive.compliance import (
     first_harmonic_power,
 )
 from caudal.drive.data import detect_cycles, read_joint_columns, read_joint_csv, validate_joint_data
-from caudal.drive.design import design_joint
+from caudal.drive.design import complete_design, design_joint
 from caudal.drive.design_text import format_design
 from caudal.drive.energy import (
     SchemeEnergy,
@@ -60,6 +60,7 @@ from caudal.drive.parallel import (
 )
 from caudal.drive.schemes import SCHEMES, SERIES_SCHEMES, BestDrive, ParallelDesign
 from caudal.drive.search import ElectricalDesign
+from caudal.drive.series import SeriesDesign, design_series, rigid_battery_energy
 from caudal.drive.variable import LawResult, deflection_bounds, variable_compliance_law
 
 __all__ = [
@@ -71,6 +72,7 @@ __all__ = [
     "JointMotion",
     "Motor",
     "ParallelDesign",
+    "SeriesDesign",
     "SeriesParallel",
     "StiffnessSchedule",
     "battery_energies",
@@ -92,8 +94,10 @@ __all__ = [
     "actuator_power",
     "best_constant_compliance",
     "body_frame_inertial_loads",
+    "complete_design",
     "deflection_bounds",
     "design_joint",
+    "design_series",
     "detect_cycles",
     "direct_p3_compliance",
     "first_harmonic_power",
@@ -110,6 +114,7 @@ __all__ = [
     "paper_tuning_power",
     "read_joint_columns",
     "read_joint_csv",
+    "rigid_battery_energy",
     "savable_fraction",
     "scheme_energy",
     "spring_tuning_power",

@@ -12,28 +12,15 @@ in :mod:`caudal.drive.design_text`; both are re-exported here.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from caudal.drive.compliance import (
-    best_constant_compliance,
-    direct_p3_compliance,
-    first_harmonic_power,
-)
-from caudal.drive.data import check_period, detect_cycles, fold_to_cycle, validate_joint_data
+from caudal.drive.compliance import direct_p3_compliance
 from caudal.drive.design_text import format_design
-from caudal.drive.energy import (
-    TUNING_COSTS,
-    foil_work,
-    savable_fraction,
-    scheme_energy,
-)
-from caudal.drive.harmonics import Harmonics, cycle_window, fourier_harmonics
+from caudal.drive.energy import foil_work
 from caudal.drive.joint_design import UNITS, WHOLE_FIN_UNITS, JointDesign
 from caudal.drive.motor.model import Motor, carrying
-from caudal.drive.optimal import OptimalSchedule, optimal_schedule
 from caudal.drive.schemes import (
     MIN_SAVING,
     PARALLEL_SCHEMES,
@@ -44,108 +31,11 @@ from caudal.drive.schemes import (
     parallel_schemes,
 )
 from caudal.drive.search import CycleGrid
-from caudal.drive.variable import LawResult, variable_compliance_law
-from caudal.errors import InputError
+from caudal.drive.series import SeriesDesign, check_options, design_series
 
 FloatArray = NDArray[np.float64]
-__all__ = ["SCHEMES", "SERIES_SCHEMES", "JointDesign", "design_joint", "format_design"]
-
-
-def _check_options(
-    dof: str, tuning_cost: str, compliance_min: float, compliance_max: float, lp_points: int
-) -> None:
-    if dof not in UNITS:
-        raise ValueError(f"dof must be 'lateral' or 'rotational', got {dof!r}")
-    if tuning_cost not in TUNING_COSTS:
-        raise ValueError(f"tuning_cost must be one of {TUNING_COSTS}, got {tuning_cost!r}")
-    if not 0.0 <= compliance_min <= compliance_max:
-        raise ValueError("compliance bounds must satisfy 0 <= compliance_min <= compliance_max")
-    if lp_points < 16:
-        raise ValueError("lp_points must be >= 16")
-
-
-def _harmonics(
-    tw: FloatArray, xw: FloatArray, fw: FloatArray, period: float, n_harmonics: int
-) -> tuple[Harmonics, Harmonics, Harmonics, Harmonics]:
-    """Absolute-phase and displacement-relative harmonics of x and f."""
-    x_abs = fourier_harmonics(tw, xw, period, n_harmonics)
-    f_abs = fourier_harmonics(tw, fw, period, n_harmonics)
-    if f_abs.amplitude[1] <= 1e-12 * float(np.max(np.abs(fw))):
-        raise InputError("column f: the load has no component at the motion frequency")
-    ref = float(x_abs.phase[1])
-    x_rel = fourier_harmonics(tw, xw, period, n_harmonics, reference_phase=ref)
-    f_rel = fourier_harmonics(tw, fw, period, n_harmonics, reference_phase=ref)
-    return x_abs, f_abs, x_rel, f_rel
-
-
-def _first_harmonic_signal(h: Harmonics, time: FloatArray) -> FloatArray:
-    omega = 2.0 * np.pi * h.frequency
-    return np.asarray((h.complex_amplitude[1] * np.exp(1j * omega * time)).real, dtype=float)
-
-
-@dataclass(frozen=True, eq=False)
-class _Cycle:
-    """Validated data folded onto the analysis grid, with its harmonic content."""
-
-    period: float
-    cycles: int
-    grid: FloatArray
-    displacement: FloatArray
-    load: FloatArray
-    first_displacement: FloatArray
-    first_load: FloatArray
-    x_rel: Harmonics
-    f_rel: Harmonics
-
-
-def _prepare(
-    time: ArrayLike,
-    displacement: ArrayLike,
-    load: ArrayLike,
-    period: float | None,
-    points: int,
-    n_harmonics: int,
-) -> _Cycle:
-    """Validate, find the whole cycles, take harmonics and fold onto the cycle grid."""
-    t, x, f = validate_joint_data(time, displacement, load)
-    if period is None:
-        period, _ = detect_cycles(t, x)
-    else:
-        check_period(t, x, period)
-    try:
-        win = cycle_window(t, period)
-    except ValueError as err:
-        raise InputError(f"less than one cycle: {err}") from None
-    x_abs, f_abs, x_rel, f_rel = _harmonics(win.time, win.values(x), win.values(f), period,
-                                            n_harmonics)
-    grid, (xg, fg) = fold_to_cycle(t, (x, f), win.start, period, win.cycles, points)
-    first_x, first_f = _first_harmonic_signal(x_abs, grid), _first_harmonic_signal(f_abs, grid)
-    return _Cycle(period, win.cycles, grid, xg, fg, first_x, first_f, x_rel, f_rel)
-
-
-def _schedules(
-    cyc: _Cycle,
-    c_op: float,
-    bounds: tuple[float, float],
-    tuning_cost: str,
-    regularisation: float,
-) -> tuple[float, LawResult, OptimalSchedule]:
-    """Best constant spring, the paper's law (Eqs. 37-40) and the linear-programme optimum."""
-    c_min, c_max = bounds
-    x, f = cyc.displacement, cyc.load
-    best = best_constant_compliance(x, f, lower=c_min, upper=c_max, prefer=c_op)
-    law = variable_compliance_law(
-        cyc.grid,
-        x,
-        f,
-        (cyc.first_displacement, cyc.first_load),
-        c_op,
-        compliance_min=c_min,
-        compliance_max=c_max,
-        regularisation=regularisation,
-    )
-    lp = optimal_schedule(x, f, compliance_min=c_min, compliance_max=c_max, tuning_cost=tuning_cost)
-    return best, law, lp
+__all__ = ["SCHEMES", "SERIES_SCHEMES", "JointDesign", "complete_design", "design_joint",
+           "format_design"]
 
 
 def design_joint(
@@ -253,30 +143,52 @@ def design_joint(
         assert design.best.basis == "battery"
     """
     c_max = math.inf if compliance_max is None else float(compliance_max)
-    _check_options(dof, tuning_cost, compliance_min, c_max, lp_points)
-    if min_saving is None:
-        min_saving = motor.min_saving if motor is not None else MIN_SAVING
-    if not 0.0 <= min_saving < 1.0:
-        raise ValueError(f"min_saving must be in [0, 1) (got {min_saving!r})")
-    cyc = _prepare(time, displacement, load, period, lp_points, n_harmonics)
-    coeffs = first_harmonic_power(
-        cyc.x_rel.amplitude[1], 2.0 * np.pi / cyc.period, cyc.f_rel.amplitude[1], cyc.f_rel.phase[1]
-    )  # Eqs. (30)-(32) with F_i -> F_a, Y -> 0
-    c_op = coeffs.compliance_opt  # Eq. (36)
-    bounds = (compliance_min, c_max)
-    best, law, lp = _schedules(cyc, c_op, bounds, tuning_cost, law_regularisation)
-    deflections = (np.zeros_like(cyc.load), best * cyc.load, law.deflection, lp.deflection)
-    schemes = [
-        scheme_energy(cyc.grid, cyc.displacement, cyc.load, d, tuning_cost=tuning_cost)
-        for d in deflections
-    ]
-    p3, phi_al = coeffs.oscillation(c_op)  # Eqs. (33)-(34)
+    check_options(dof, tuning_cost, compliance_min, c_max, lp_points)
+    _check_min_saving(motor, min_saving)
+    series = design_series(time, displacement, load, dof=dof, compliance_min=compliance_min,
+                           compliance_max=compliance_max, tuning_cost=tuning_cost,
+                           lp_points=lp_points, period=period, n_harmonics=n_harmonics,
+                           law_regularisation=law_regularisation)
+    return complete_design(series, stiffness_min=stiffness_min, stiffness_max=stiffness_max,
+                           motor=motor, speed=speed, min_saving=min_saving, whole_fin=whole_fin)
+
+
+def complete_design(
+    series: SeriesDesign,
+    *,
+    stiffness_min: float = 0.0,
+    stiffness_max: float | None = None,
+    motor: Motor | None = None,
+    speed: float | None = None,
+    min_saving: float | None = None,
+    whole_fin: bool = False,
+) -> JointDesign:
+    """The whole design of one joint from its series schemes: the parallel schemes, the motor
+    and the recommended drive added to ``series``.
+
+    ``design_joint(t, x, f, stiffness_min=k, motor=m, ...)`` is
+    ``complete_design(design_series(t, x, f, ...), stiffness_min=k, motor=m, ...)``: one load
+    designed under several stiffness bounds or motors shares its series stage.
+
+    Parameters
+    ----------
+    series : SeriesDesign
+        From :func:`caudal.drive.series.design_series`.
+    stiffness_min, stiffness_max, motor, speed, min_saving, whole_fin
+        As :func:`design_joint` (stiffnesses in N/m per m or N m/rad per m, the speed in m/s).
+
+    Returns
+    -------
+    JointDesign
+    """
+    min_saving = _check_min_saving(motor, min_saving)
+    cyc, bounds = series.cycle, (series.compliance_min, series.compliance_max)
     k_bounds = (float(stiffness_min), math.inf if stiffness_max is None else float(stiffness_max))
     _check_stiffness(k_bounds)
     springs = parallel_schemes(cyc.grid, cyc.displacement, cyc.load, stiffness_bounds=k_bounds,
-                               compliance_bounds=bounds, tuning_cost=tuning_cost,
-                               series_optimal=schemes[3])
-    energies = dict(zip(SERIES_SCHEMES, schemes, strict=True))
+                               compliance_bounds=bounds, tuning_cost=series.tuning_cost,
+                               series_optimal=series.optimal)
+    energies = dict(zip(SERIES_SCHEMES, series.schemes, strict=True))
     energies.update({name: springs.scheme(name) for name in PARALLEL_SCHEMES})
     electrical = None
     if motor is not None:
@@ -285,30 +197,32 @@ def design_joint(
         electrical = electrical_schemes(grid, carrying(motor, whole_fin), energies,
                                         stiffness_bounds=k_bounds,
                                         compliance_bounds=bounds,
-                                        charge_tuning=tuning_cost == "stored_energy")
+                                        charge_tuning=series.tuning_cost == "stored_energy")
+    units = (WHOLE_FIN_UNITS if whole_fin else UNITS)[series.dof]
+    p3, phi_al = series.first_harmonic.oscillation(series.compliance_opt)  # Eqs. (33)-(34)
     return JointDesign(
-        dof=dof,
+        dof=series.dof,
         period=cyc.period,
         cycles=cyc.cycles,
-        compliance_opt=c_op,
-        feasible=bool(compliance_min <= c_op <= c_max),
+        compliance_opt=series.compliance_opt,
+        feasible=series.feasible,
         compliance_direct=direct_p3_compliance(
-            cyc.displacement[:-1], cyc.load[:-1], cyc.period, c_op
+            cyc.displacement[:-1], cyc.load[:-1], cyc.period, series.compliance_opt
         ),
-        compliance_constant=best,
-        compliance_min=compliance_min,
-        compliance_max=c_max,
-        tuning_cost=tuning_cost,
-        first_harmonic=coeffs,
+        compliance_constant=series.compliance_constant,
+        compliance_min=series.compliance_min,
+        compliance_max=series.compliance_max,
+        tuning_cost=series.tuning_cost,
+        first_harmonic=series.first_harmonic,
         power_oscillation=p3,
         power_phase=phi_al,
-        savable_fraction=savable_fraction(schemes[0].positive_work, schemes[0].negative_work),
+        savable_fraction=series.savable_fraction,
         foil_work=foil_work(cyc.displacement, cyc.load),
-        rigid=schemes[0],
-        constant=schemes[1],
-        variable=schemes[2],
-        optimal=schemes[3],
-        law=law,
+        rigid=series.rigid,
+        constant=series.constant,
+        variable=series.variable,
+        optimal=series.optimal,
+        law=series.law,
         time=cyc.grid,
         time_mid=0.5 * (cyc.grid[1:] + cyc.grid[:-1]),
         displacement=cyc.displacement,
@@ -318,10 +232,19 @@ def design_joint(
         springs=springs,
         motor=motor,
         electrical=electrical,
-        best=best_drive(energies, electrical, min_saving, cyc.period, *(
-            (WHOLE_FIN_UNITS if whole_fin else UNITS)[dof][u] for u in ("n", "w"))),
+        best=best_drive(energies, electrical, min_saving, cyc.period, units["n"], units["w"]),
         whole_fin=bool(whole_fin),
     )
+
+
+def _check_min_saving(motor: Motor | None, min_saving: float | None) -> float:
+    """The least saving of the recommended drive: ``min_saving``, else the motor's, else
+    :data:`MIN_SAVING`; ValueError outside [0, 1)."""
+    if min_saving is None:
+        min_saving = motor.min_saving if motor is not None else MIN_SAVING
+    if not 0.0 <= min_saving < 1.0:
+        raise ValueError(f"min_saving must be in [0, 1) (got {min_saving!r})")
+    return min_saving
 
 
 def _check_stiffness(bounds: tuple[float, float]) -> None:

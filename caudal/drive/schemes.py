@@ -212,8 +212,7 @@ def electrical_schemes(
         Keyed like ``energies``.
     """
     k_span, c_span = _spans(grid, stiffness_bounds, compliance_bounds)
-    rigid = price_schedule(grid, motor, np.zeros_like(grid.load), np.zeros_like(grid.load), 0.0,
-                           "none")
+    rigid = rigid_drive(grid, motor)
     ratio = rigid.energy.gear_ratio
     out = {"rigid": rigid}
 
@@ -237,10 +236,21 @@ def electrical_schemes(
         priced = price_schedule(grid, motor, e.deflection, e.stiffness,
                                 tuning / efficiency if charge_tuning else 0.0, label)
         out[name] = min([priced, *(out[s] for s in specials)], key=lambda d: d.energy.energy)
-    reference = rigid.energy.energy
-    return {name: dataclasses.replace(d, energy=dataclasses.replace(
-        d.energy, saved_fraction=1.0 - d.energy.energy / reference if reference > 0 else np.nan))
-        for name, d in out.items()}
+    return {name: compared(d, rigid.energy.energy) for name, d in out.items()}
+
+
+def rigid_drive(grid: CycleGrid, motor: Motor) -> ElectricalDesign:
+    """The rigid drive (no spring) priced at its best (or the motor's) gear ratio."""
+    return price_schedule(grid, motor, np.zeros_like(grid.load), np.zeros_like(grid.load), 0.0,
+                          "none")
+
+
+def compared(design: ElectricalDesign, reference: float) -> ElectricalDesign:
+    """``design`` with its saving against the rigid drive's battery energy ``reference`` [J]
+    (nan when the reference is not positive)."""
+    saved = 1.0 - design.energy.energy / reference if reference > 0 else np.nan
+    return dataclasses.replace(design, energy=dataclasses.replace(design.energy,
+                                                                  saved_fraction=saved))
 
 
 def _springless_is_rigid(design: ElectricalDesign, rigid: ElectricalDesign) -> ElectricalDesign:

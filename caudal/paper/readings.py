@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from caudal.drive import JointDesign, actuator_load, design_joint
+from caudal.drive import JointDesign, SeriesDesign, actuator_load, design_series
 from caudal.drive.harmonics import cycle_window
 
 FloatArray = NDArray[np.float64]
@@ -57,14 +57,15 @@ class LoadHistory:
 
 
 def _designs(hist: LoadHistory, *, mass_factor: float = 1.0, load_sign: float = -1.0,
-             tuning_cost: str = "stored_energy") -> tuple[JointDesign, JointDesign]:
+             tuning_cost: str = "stored_energy") -> tuple[SeriesDesign, SeriesDesign]:
+    """Both joints' series schemes (all a reading reports: no parallel spring is read)."""
     # Eqs. (20)-(21), F_a = F_i - Y; the "load_sign" reading flips the sign of Y (and M)
     fa = actuator_load(mass_factor * hist.inertial_force, -load_sign * hist.force_y)
     ma = actuator_load(mass_factor * hist.inertial_moment, -load_sign * hist.moment)
-    lat = design_joint(hist.time, hist.heave, fa, dof="lateral", tuning_cost=tuning_cost,
-                       period=hist.period)
-    rot = design_joint(hist.time, hist.pitch, ma, dof="rotational", tuning_cost=tuning_cost,
-                       period=hist.period)
+    lat = design_series(hist.time, hist.heave, fa, dof="lateral", tuning_cost=tuning_cost,
+                        period=hist.period)
+    rot = design_series(hist.time, hist.pitch, ma, dof="rotational", tuning_cost=tuning_cost,
+                        period=hist.period)
     return lat, rot
 
 
@@ -75,8 +76,8 @@ READINGS: dict[str, dict[str, float | str]] = {
 }
 
 
-def joint_numbers(design: JointDesign) -> dict[str, float]:
-    """The numbers a reading reports for one joint."""
+def joint_numbers(design: JointDesign | SeriesDesign) -> dict[str, float]:
+    """The numbers a reading reports for one joint (its series schemes only)."""
     return {
         "compliance_opt": float(design.compliance_opt),
         "feasible": float(design.feasible),
@@ -98,13 +99,23 @@ def evaluate_readings(hist: LoadHistory) -> dict[str, dict[str, dict[str, float]
     return out
 
 
-def mass_study(hist: LoadHistory, factors: tuple[float, ...]) -> dict[float, dict[str, float]]:
-    """Lateral and rotational spring results when mass and inertia are scaled by each factor."""
+def mass_study(hist: LoadHistory, factors: tuple[float, ...],
+               baseline: Mapping[str, Mapping[str, float]] | None = None
+               ) -> dict[float, dict[str, float]]:
+    """Lateral and rotational spring results when mass and inertia are scaled by each factor.
+
+    ``baseline``: the ``"baseline"`` reading of :func:`evaluate_readings` of the same
+    ``hist``, if already evaluated: the factor 1 is that reading, and is not designed again.
+    """
     out = {}
     for s in factors:
-        lat, rot = _designs(hist, mass_factor=s)
-        out[s] = {**{f"lateral_{k}": v for k, v in joint_numbers(lat).items()},
-                  **{f"rotational_{k}": v for k, v in joint_numbers(rot).items()}}
+        if s == 1.0 and baseline is not None:
+            lat_n, rot_n = dict(baseline["lateral"]), dict(baseline["rotational"])
+        else:
+            lat, rot = _designs(hist, mass_factor=s)
+            lat_n, rot_n = joint_numbers(lat), joint_numbers(rot)
+        out[s] = {**{f"lateral_{k}": v for k, v in lat_n.items()},
+                  **{f"rotational_{k}": v for k, v in rot_n.items()}}
     return out
 
 

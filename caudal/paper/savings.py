@@ -2,9 +2,10 @@
 
 For each of the study's load histories (the flow depends on the motion only, so this is a
 post-process), each joint is designed with every scheme of :func:`caudal.drive.design_joint`
-twice: with ordinary springs only (stiffness >= 0, compliance >= 0) and admitting a
-negative-stiffness parallel mechanism (stiffness unbounded below). Each design is priced with the
-example motor of its joint (``caudal/data/motors/``, the same files as ``examples/motor_*.toml``):
+twice, on one shared series stage (:func:`caudal.drive.design_series`): with ordinary springs
+only (stiffness >= 0, compliance >= 0) and admitting a negative-stiffness parallel mechanism
+(stiffness unbounded below). Each design is priced with the example motor of its joint
+(``caudal/data/motors/``, the same files as ``examples/motor_*.toml``):
 what the battery pays, next to the charged mechanical cost.
 """
 
@@ -15,7 +16,14 @@ from collections.abc import Mapping
 from typing import Any
 
 from caudal.config.motors import example_motor
-from caudal.drive import SCHEMES, JointDesign, Motor, actuator_load, design_joint
+from caudal.drive import (
+    SCHEMES,
+    JointDesign,
+    Motor,
+    actuator_load,
+    complete_design,
+    design_series,
+)
 from caudal.drive.schemes import best_drive
 from caudal.paper.readings import LoadHistory
 from caudal.paper.text import percent
@@ -81,10 +89,10 @@ def drive_savings(hist: LoadHistory, motors: Mapping[str, Motor] | None = None,
     out: Savings = {}
     for dof, joint in JOINTS:
         x, f = loads[dof]
+        series = design_series(hist.time, x, f, dof=dof, period=hist.period)  # both variants'
         out[dof] = {
-            variant: _numbers(design_joint(hist.time, x, f, dof=dof, period=hist.period,
-                                           stiffness_min=k_min, motor=motors[joint],
-                                           speed=speed))
+            variant: _numbers(complete_design(series, stiffness_min=k_min, motor=motors[joint],
+                                              speed=speed))
             for variant, k_min in VARIANTS.items()
         }
     return out

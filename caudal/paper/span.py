@@ -19,7 +19,7 @@ import numpy as np
 
 from caudal.config.motors import example_motor
 from caudal.config.paper import PAPER_CASE
-from caudal.drive import actuator_load, design_joint
+from caudal.drive import actuator_load, rigid_battery_energy
 from caudal.paper.readings import LoadHistory
 from caudal.validation.span import panel_ratios
 
@@ -47,9 +47,8 @@ def battery_power(hist: LoadHistory, span: float, per_metre: bool) -> float:
     for dof, joint in (("lateral", "sway"), ("rotational", "yaw")):
         motor = dataclasses.replace(example_motor(joint), span=span)
         x, f = loads[dof]
-        design = design_joint(hist.time, x, scale * f, dof=dof, period=hist.period, motor=motor)
-        assert design.electrical is not None
-        energy += float(design.electrical["rigid"].energy.energy)
+        rigid = rigid_battery_energy(hist.time, x, scale * f, motor=motor, period=hist.period)
+        energy += float(rigid.energy.energy)
     return energy / hist.period
 
 

@@ -201,7 +201,7 @@ def post_process(results: Sequence[tuple[dict[str, object], dict[str, Any],
         if not any(math.isclose(st, r) for r in reading_st):
             continue
         study.readings[st] = evaluate_readings(hist)
-        study.mass[st] = mass_study(hist, MASS_FACTORS)
+        study.mass[st] = mass_study(hist, MASS_FACTORS, baseline=study.readings[st]["baseline"])
         study.stiffness[st] = (*lateral_stiffness(hist), linear_stiffness(s))
     _fins(study, main, [(lab, s, ts) for lab, s, ts in results if _group(lab) == "span"])
     return study
