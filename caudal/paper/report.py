@@ -402,9 +402,11 @@ def reproduce(out_dir: str | Path = "results/paper", *, jobs: int | None = None,
 
 def _run_with_wake(folder: Path, wake: Case, jobs: int | None, quick: bool, executor: Any,
                    progress: Any) -> tuple[Study, bool]:
-    """Run the study; on the local pool, draw the wake figures on one of its workers while the
-    cases are post-processed here (the figures need no study result). With another executor
-    the wake is drawn afterwards, here. Returns the study and whether the wake is drawn."""
+    """Run the study; on the local pool, draw the wake figures on one of its workers from the
+    start (the figures need no study result: they fill the pool's idle time between the
+    study's groups of cases), and compute the drive savings on its workers while the rest is
+    post-processed here. With another executor the wake is drawn afterwards, here. Returns the
+    study and whether the wake is drawn."""
     if executor is not None:
         return run_study(folder, jobs=jobs, quick=quick, executor=executor,
                          progress=progress), False
@@ -414,9 +416,9 @@ def _run_with_wake(folder: Path, wake: Case, jobs: int | None, quick: bool, exec
 
     start = time.perf_counter()
     with LocalPool(jobs).open(max(2, jobs or default_jobs())) as (pool, _):
-        results = run_study_cases(folder, quick=quick, executor=pool, progress=progress)
         pending = pool.submit(draw_wake, wake, str(folder))
-        study = post_process(results, quick=quick)
+        results = run_study_cases(folder, quick=quick, executor=pool, progress=progress)
+        study = post_process(results, quick=quick, executor=pool)
         pending.result()
     study.wall_seconds = time.perf_counter() - start
     return study, True

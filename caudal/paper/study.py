@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -184,19 +185,28 @@ def _group(labels: Mapping[str, object]) -> str:
 
 def post_process(results: Sequence[tuple[dict[str, object], dict[str, Any],
                                          dict[str, np.ndarray] | None]],
-                 quick: bool = False) -> Study:
-    """Build the :class:`Study` from (labels, summary, time-series columns) of each case."""
+                 quick: bool = False, executor: Executor | None = None) -> Study:
+    """Build the :class:`Study` from (labels, summary, time-series columns) of each case.
+
+    ``executor``: where the drive savings of each load history
+    (:func:`caudal.paper.savings.drive_savings`, most of the work) are computed while the rest
+    is computed here; here, in turn, if None. The numbers are the same either way.
+    """
+    from caudal.sweep.executors import SerialExecutor
+
     main = [(lab, s, ts) for lab, s, ts in results if _group(lab) == "main"]
     literal = [(lab, s, ts) for lab, s, ts in results if _group(lab) == "literal_phase"]
     study = Study(study_table([s for _, s, _ in main]),
                   study_table([s for _, s, _ in literal]) if literal else None, quick=quick)
     reading_st = QUICK_READING_ST_TE if quick else READING_ST_TE
+    savings: dict[float, Future[Any]] = {}
     for lab, s, ts in main:
         st = float(lab["motion.st_te"])  # type: ignore[arg-type]
         if ts is None:
             continue
         hist = LoadHistory.from_columns(ts, float(s["period"]))
-        study.savings[st] = drive_savings(hist, speed=float(s["case"]["fluid"]["speed"]))
+        savings[st] = (executor or SerialExecutor()).submit(
+            drive_savings, hist, speed=float(s["case"]["fluid"]["speed"]))
         study.drag[st] = drag_shift(ts, s)
         if not any(math.isclose(st, r) for r in reading_st):
             continue
@@ -204,6 +214,7 @@ def post_process(results: Sequence[tuple[dict[str, object], dict[str, Any],
         study.mass[st] = mass_study(hist, MASS_FACTORS, baseline=study.readings[st]["baseline"])
         study.stiffness[st] = (*lateral_stiffness(hist), linear_stiffness(s))
     _fins(study, main, [(lab, s, ts) for lab, s, ts in results if _group(lab) == "span"])
+    study.savings = {st: future.result() for st, future in savings.items()}
     return study
 
 
