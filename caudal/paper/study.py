@@ -288,6 +288,24 @@ def _columns(dataset: Any) -> dict[str, np.ndarray]:
     return cols
 
 
+def _stored_columns(table: Any, index: int) -> dict[str, np.ndarray]:
+    """:func:`_columns` of the stored case ``index`` of a sweep table, read from its
+    ``timeseries.nc`` with h5netcdf (the same arrays, in the same order, without building an
+    xarray Dataset: a third of the time); through :meth:`SweepTable.timeseries`, which says
+    what is missing, when there is no such file."""
+    import h5netcdf
+
+    record = table.records[index]
+    path = None if record.path is None else record.path / "timeseries.nc"
+    if path is None or not path.exists():
+        return _columns(table.timeseries(index))
+    with h5netcdf.File(path, "r") as nc:
+        cols = {name: np.asarray(v[...], dtype=float) for name, v in nc.variables.items()
+                if name != "t"}
+        cols["t"] = np.asarray(nc.variables["t"][...], dtype=float)
+    return cols
+
+
 def run_study(out_dir: str | Path, *, jobs: int | None = None, quick: bool = False,
               executor: Any = None, progress: Any = None) -> Study:
     """Run (or resume) every case of the study under ``out_dir/cases`` and post-process it.
@@ -327,7 +345,7 @@ def run_study_cases(out_dir: str | Path, *, jobs: int | None = None, quick: bool
             raise RuntimeError(f"study case {bad.values} failed: {bad.error}")
         phase = -90.0 if name == "literal_phase" else 90.0
         for i, rec in enumerate(table.records):
-            ts = _columns(table.timeseries(i)) if name != "literal_phase" else None
+            ts = _stored_columns(table, i) if name != "literal_phase" else None
             results.append(({**rec.values, "motion.phase_deg": phase}, rec.summary or {}, ts))
     return results
 
