@@ -8,6 +8,7 @@ number in ``report.md`` is formatted from the :class:`~caudal.paper.study.Study`
 from __future__ import annotations
 
 import platform
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -244,46 +245,60 @@ def write_report(study: Study, claims: list[Claim], folder: Path,
 
 
 def write_outputs(study: Study, out_dir: str | Path, numerics: dict[str, object],
-                  wake_case: Case | None = None) -> list[Path]:
+                  wake_case: Case | None = None, executor: Executor | None = None) -> list[Path]:
     """sweep.csv, sweep.nc, fig3.png, fig4.png, fig_readings.png, fig_savings.png,
     fig_experiment.png, fig_span.png, wake.png, wake.gif, report.md and numbers.json (the
     headline figures, :func:`caudal.paper.headline.study_numbers`), into a folder that passes
-    :func:`check_study_folder` (marked as a study folder if it is not yet)."""
+    :func:`check_study_folder` (marked as a study folder if it is not yet). ``executor``: where
+    the figures are drawn while the tables are written here (here, in turn, if None)."""
     import json
 
     from caudal import plots as plot
     from caudal.files import atomic_write_text
     from caudal.output.runfolder import has_marker, write_marker
     from caudal.paper.headline import study_numbers
+    from caudal.sweep.executors import SerialExecutor
 
     folder = check_study_folder(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
     if not has_marker(folder, STUDY_MARKER, STUDY_TEXT):
         write_marker(folder, STUDY_MARKER, STUDY_TEXT)
+    pool = executor or SerialExecutor()
+    drawn = [pool.submit(draw_figure, name, args, str(folder / f"{name}.png"))
+             for name, args in _figures(study)]
     write_table(study.table, folder / "sweep.csv")
     write_dataset(study.table, folder / "sweep.nc")
     written = [folder / "sweep.csv", folder / "sweep.nc"]
-    points = measured_points()
-    bounds = {joint: saving_bound(study.table, joint) for joint in ("lateral", "rotational")}
-    drawn = [("fig3", figures.fig3(study.table, points, CAPTION)),
-             ("fig4", figures.fig4(study.table, bounds, CAPTION)),
-             ("fig_readings", figures.fig_readings(study.mass, CAPTION))]
-    if study.savings:
-        drawn.append(("fig_savings", figures.fig_savings(study.savings, JOINTS)))
-    drawn.append(("fig_experiment",
-                  figures.fig_experiment(tables(study.table, study.drag), points)))
-    if study.span:
-        drawn.append(("fig_span", figures.fig_span(span_curves(study.span, study.table),
-                                                   study.kept)))
-    for name, fig in drawn:
-        _save(fig, folder / f"{name}.png")
-        written.append(folder / f"{name}.png")
+    written += [Path(future.result()) for future in drawn]
     if wake_case is not None:
         written += _write_wake(wake_case, folder, plot)
     written.append(write_report(study, evaluate_claims(study), folder, numerics))
     numbers = {"section": "study", "quick": study.quick, "values": study_numbers(study)}
     atomic_write_text(folder / "numbers.json", json.dumps(numbers, indent=1) + "\n")
     return written + [folder / "numbers.json"]
+
+
+def _figures(study: Study) -> list[tuple[str, tuple[Any, ...]]]:
+    """(name, arguments) of each figure of the study: ``caudal.plots.paper.<name>(*arguments)``
+    draws ``<name>.png``."""
+    points = measured_points()
+    bounds = {joint: saving_bound(study.table, joint) for joint in ("lateral", "rotational")}
+    out: list[tuple[str, tuple[Any, ...]]] = [
+        ("fig3", (study.table, points, CAPTION)), ("fig4", (study.table, bounds, CAPTION)),
+        ("fig_readings", (study.mass, CAPTION))]
+    if study.savings:
+        out.append(("fig_savings", (study.savings, JOINTS)))
+    out.append(("fig_experiment", (tables(study.table, study.drag), points)))
+    if study.span:
+        out.append(("fig_span", (span_curves(study.span, study.table), study.kept)))
+    return out
+
+
+def draw_figure(name: str, args: tuple[Any, ...], path: str) -> str:
+    """Draw ``caudal.plots.paper.<name>(*args)`` into ``path`` (a pool worker's job in
+    :func:`write_outputs`); returns ``path``."""
+    _save(getattr(figures, name)(*args), Path(path))
+    return path
 
 
 def _write_wake(case: Case, folder: Path, plot: Any) -> list[Path]:
@@ -390,26 +405,26 @@ def reproduce(out_dir: str | Path = "results/paper", *, jobs: int | None = None,
         if not has_marker(folder, STUDY_MARKER, STUDY_TEXT):
             write_marker(folder, STUDY_MARKER, STUDY_TEXT)
         wake = study_case(0.3, quick=quick)
-        study, drawn = _run_with_wake(folder, wake, jobs, quick, executor, progress)
         n = wake.numerics
         numerics: dict[str, object] = {
             "steps per cycle": int(n.steps_per_cycle or 0), "cycles": int(n.cycles or 0),
             "averaged cycles": n.average_cycles, "blob core / c": n.core_radius,
             "release fraction": n.release_fraction, "wake merging": n.wake_merge}
-        write_outputs(study, folder, numerics, wake_case=None if drawn else wake)
+        study = _run_with_wake(folder, wake, jobs, quick, executor, progress, numerics)
     return study
 
 
 def _run_with_wake(folder: Path, wake: Case, jobs: int | None, quick: bool, executor: Any,
-                   progress: Any) -> tuple[Study, bool]:
-    """Run the study; on the local pool, draw the wake figures on one of its workers from the
-    start (the figures need no study result: they fill the pool's idle time between the
-    study's groups of cases), and compute the drive savings on its workers while the rest is
-    post-processed here. With another executor the wake is drawn afterwards, here. Returns the
-    study and whether the wake is drawn."""
+                   progress: Any, numerics: dict[str, object]) -> Study:
+    """Run the study and write its outputs; on the local pool, draw the wake figures on one of
+    its workers from the start (the figures need no study result: they fill the pool's idle
+    time between the study's groups of cases), compute the drive savings on its workers while
+    the rest is post-processed here, and draw the study's figures there while its tables are
+    written here. With another executor the wake is drawn afterwards, here."""
     if executor is not None:
-        return run_study(folder, jobs=jobs, quick=quick, executor=executor,
-                         progress=progress), False
+        study = run_study(folder, jobs=jobs, quick=quick, executor=executor, progress=progress)
+        write_outputs(study, folder, numerics, wake_case=wake)
+        return study
     import time
 
     from caudal.sweep import LocalPool, default_jobs
@@ -420,8 +435,9 @@ def _run_with_wake(folder: Path, wake: Case, jobs: int | None, quick: bool, exec
         results = run_study_cases(folder, quick=quick, executor=pool, progress=progress)
         study = post_process(results, quick=quick, executor=pool)
         pending.result()
-    study.wall_seconds = time.perf_counter() - start
-    return study, True
+        study.wall_seconds = time.perf_counter() - start
+        write_outputs(study, folder, numerics, executor=pool)
+    return study
 
 
 def draw_wake(case: Case, folder: str) -> list[str]:
