@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -184,26 +185,36 @@ def _group(labels: Mapping[str, object]) -> str:
 
 def post_process(results: Sequence[tuple[dict[str, object], dict[str, Any],
                                          dict[str, np.ndarray] | None]],
-                 quick: bool = False) -> Study:
-    """Build the :class:`Study` from (labels, summary, time-series columns) of each case."""
+                 quick: bool = False, executor: Executor | None = None) -> Study:
+    """Build the :class:`Study` from (labels, summary, time-series columns) of each case.
+
+    ``executor``: where the drive savings of each load history
+    (:func:`caudal.paper.savings.drive_savings`, most of the work) are computed while the rest
+    is computed here; here, in turn, if None. The numbers are the same either way.
+    """
+    from caudal.sweep.executors import SerialExecutor
+
     main = [(lab, s, ts) for lab, s, ts in results if _group(lab) == "main"]
     literal = [(lab, s, ts) for lab, s, ts in results if _group(lab) == "literal_phase"]
     study = Study(study_table([s for _, s, _ in main]),
                   study_table([s for _, s, _ in literal]) if literal else None, quick=quick)
     reading_st = QUICK_READING_ST_TE if quick else READING_ST_TE
+    savings: dict[float, Future[Any]] = {}
     for lab, s, ts in main:
         st = float(lab["motion.st_te"])  # type: ignore[arg-type]
         if ts is None:
             continue
         hist = LoadHistory.from_columns(ts, float(s["period"]))
-        study.savings[st] = drive_savings(hist, speed=float(s["case"]["fluid"]["speed"]))
+        savings[st] = (executor or SerialExecutor()).submit(
+            drive_savings, hist, speed=float(s["case"]["fluid"]["speed"]))
         study.drag[st] = drag_shift(ts, s)
         if not any(math.isclose(st, r) for r in reading_st):
             continue
         study.readings[st] = evaluate_readings(hist)
-        study.mass[st] = mass_study(hist, MASS_FACTORS)
+        study.mass[st] = mass_study(hist, MASS_FACTORS, baseline=study.readings[st]["baseline"])
         study.stiffness[st] = (*lateral_stiffness(hist), linear_stiffness(s))
     _fins(study, main, [(lab, s, ts) for lab, s, ts in results if _group(lab) == "span"])
+    study.savings = {st: future.result() for st, future in savings.items()}
     return study
 
 
@@ -277,6 +288,24 @@ def _columns(dataset: Any) -> dict[str, np.ndarray]:
     return cols
 
 
+def _stored_columns(table: Any, index: int) -> dict[str, np.ndarray]:
+    """:func:`_columns` of the stored case ``index`` of a sweep table, read from its
+    ``timeseries.nc`` with h5netcdf (the same arrays, in the same order, without building an
+    xarray Dataset: a third of the time); through :meth:`SweepTable.timeseries`, which says
+    what is missing, when there is no such file."""
+    import h5netcdf
+
+    record = table.records[index]
+    path = None if record.path is None else record.path / "timeseries.nc"
+    if path is None or not path.exists():
+        return _columns(table.timeseries(index))
+    with h5netcdf.File(path, "r") as nc:
+        cols = {name: np.asarray(v[...], dtype=float) for name, v in nc.variables.items()
+                if name != "t"}
+        cols["t"] = np.asarray(nc.variables["t"][...], dtype=float)
+    return cols
+
+
 def run_study(out_dir: str | Path, *, jobs: int | None = None, quick: bool = False,
               executor: Any = None, progress: Any = None) -> Study:
     """Run (or resume) every case of the study under ``out_dir/cases`` and post-process it.
@@ -316,7 +345,7 @@ def run_study_cases(out_dir: str | Path, *, jobs: int | None = None, quick: bool
             raise RuntimeError(f"study case {bad.values} failed: {bad.error}")
         phase = -90.0 if name == "literal_phase" else 90.0
         for i, rec in enumerate(table.records):
-            ts = _columns(table.timeseries(i)) if name != "literal_phase" else None
+            ts = _stored_columns(table, i) if name != "literal_phase" else None
             results.append(({**rec.values, "motion.phase_deg": phase}, rec.summary or {}, ts))
     return results
 
