@@ -91,7 +91,7 @@ def bench_reproduce(timeout: float = 900.0) -> dict[str, Any]:
 def bench_optimise(timeout: float = 1200.0) -> dict[str, Any]:
     """Wall time of ``caudal design examples/design_robot.toml`` into a new folder, end to end
     (a subprocess on every core), and the objective it found."""
-    design = Path(__file__).resolve().parent.parent / "examples" / "design_robot.toml"
+    design = Path(__file__).resolve().parents[2] / "examples" / "design_robot.toml"
     if not design.exists():
         return {"optimise_seconds": None, "note": "examples/design_robot.toml not found"}
     failed, wall, last = _timed_command("design", [str(design)], "optimise_seconds", timeout)

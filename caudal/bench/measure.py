@@ -219,7 +219,7 @@ def bench_free_swimming() -> dict[str, Any]:
     from caudal.simulation import simulate
     from caudal.simulation.free_swim import free_swimming_cost
 
-    path = Path(__file__).resolve().parent.parent / "examples" / "robot_free.toml"
+    path = Path(__file__).resolve().parents[2] / "examples" / "robot_free.toml"
     if not path.is_file():
         return {"free_swimming_ratio": None, "note": "examples/robot_free.toml not found"}
     case = load_case(path)
