@@ -101,3 +101,12 @@ def test_cli_bench_refuses_a_bad_json_path(tmp_path: Path,
                                            capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "--json", str(tmp_path / "missing" / "b.json")]) == 2
     assert "caudal: error: --json" in capsys.readouterr().err
+
+
+def test_the_benchmarks_find_the_examples_they_run() -> None:
+    """``free_swimming_ratio`` and ``optimise_seconds`` run example files of the repository;
+    from the package's folder they are found (a wrong depth skipped both silently)."""
+    from caudal.bench.measure import EXAMPLES
+
+    assert (EXAMPLES / "robot_free.toml").is_file()
+    assert (EXAMPLES / "design_robot.toml").is_file()

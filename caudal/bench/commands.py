@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from caudal.bench.measure import EXAMPLES
 from caudal.processes import child_environment
 
 
@@ -91,7 +92,7 @@ def bench_reproduce(timeout: float = 900.0) -> dict[str, Any]:
 def bench_optimise(timeout: float = 1200.0) -> dict[str, Any]:
     """Wall time of ``caudal design examples/design_robot.toml`` into a new folder, end to end
     (a subprocess on every core), and the objective it found."""
-    design = Path(__file__).resolve().parents[2] / "examples" / "design_robot.toml"
+    design = EXAMPLES / "design_robot.toml"
     if not design.exists():
         return {"optimise_seconds": None, "note": "examples/design_robot.toml not found"}
     failed, wall, last = _timed_command("design", [str(design)], "optimise_seconds", timeout)

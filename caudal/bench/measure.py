@@ -34,6 +34,9 @@ from caudal.validation import (
 
 Report = Callable[[str], None]
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+"""The repository's example files, which some benchmarks run (absent from an installed copy)."""
+
 
 def synthetic_wake(n: int, seed: int = 0
                    ) -> tuple[NDArray[np.complex128], NDArray[np.float64], float, float]:
@@ -219,7 +222,7 @@ def bench_free_swimming() -> dict[str, Any]:
     from caudal.simulation import simulate
     from caudal.simulation.free_swim import free_swimming_cost
 
-    path = Path(__file__).resolve().parents[2] / "examples" / "robot_free.toml"
+    path = EXAMPLES / "robot_free.toml"
     if not path.is_file():
         return {"free_swimming_ratio": None, "note": "examples/robot_free.toml not found"}
     case = load_case(path)
