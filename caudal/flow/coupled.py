@@ -63,6 +63,7 @@ from caudal.flow.joints import (
     CoupledSettings,
     FoilInertia,
     FreeJoint,
+    joint_records,
 )
 from caudal.flow.kinematics import Motion, to_inertial
 from caudal.flow.march import FlowSettings, Foil, check_finite, kutta_basis, loads_from_impulse
@@ -269,17 +270,7 @@ def _finish(foil: Foil, settings: FlowSettings, coupled: CoupledSettings,
     flow = FlowResult(t, h, v[:, SWAY].copy(), a[:, SWAY].copy(), th, v[:, YAW].copy(),
                       a[:, YAW].copy(), fx, fy, mom, h - arm * np.sin(th), p_hist, l_hist,
                       shed.copy(), record.snaps, *record.counts, suction)
-    xa, va, series, drive = (np.zeros((2, t.size)) for _ in range(4))
-    rel = 0.0
-    for k, j in enumerate(coupled.free):
-        joint = coupled.joints[j]
-        assert joint is not None
-        xa[j], va[j] = joint.actuator_position(t), joint.actuator_velocity(t)
-        series[j] = joint.series_load(t, x[:, j])
-        drive[j] = joint.load(t, x[:, j], v[:, j])
-        fluid = fy_used if j == SWAY else mom_used
-        rms = float(np.sqrt(np.mean(fluid**2))) or 1.0
-        rel = max(rel, float(np.max(res[1:, k])) / rms)
+    xa, va, series, drive, rel = joint_records(coupled, t, x, v, fy_used, mom_used, res)
     return CoupledResult(flow, fy_used.copy(), mom_used.copy(), xa, va, series, drive,
                          record.iterations, rel)
 

@@ -42,6 +42,7 @@ from caudal.flow.coupled import (
     _solve,
     added_mass_matrix,
 )
+from caudal.flow.joints import joint_records
 from caudal.flow.kinematics import MotionState, Pose, relative_pose
 from caudal.flow.lifting_line import (
     SpanResult,
@@ -438,17 +439,7 @@ def _finish(fm: _Fin, st: Stations, iterations: NDArray[np.int64]) -> FinCoupled
                            x[:, YAW].copy(), v[:, YAW].copy(), a[:, YAW].copy())
     span = _assemble(fm.strips, st, realised, fm.time, fm.gamma, fm.onset)
     t = fm.time
-    xa, va, series, drive = (np.zeros((2, t.size)) for _ in range(4))
-    rel = 0.0
-    for k, j in enumerate(fm.free):
-        joint = fm.coupled.joints[j]
-        assert joint is not None
-        xa[j], va[j] = joint.actuator_position(t), joint.actuator_velocity(t)
-        series[j] = joint.series_load(t, x[:, j])
-        drive[j] = joint.load(t, x[:, j], v[:, j])
-        fluid = fm.fy if j == SWAY else fm.mom
-        rms = float(np.sqrt(np.mean(fluid**2))) or 1.0
-        rel = max(rel, float(np.max(fm.res[1:, k])) / rms)
+    xa, va, series, drive, rel = joint_records(fm.coupled, t, x, v, fm.fy, fm.mom, fm.res)
     return FinCoupledResult(span, fm.fy.copy(), fm.mom.copy(), drive, series, xa, va,
                             iterations, rel)
 

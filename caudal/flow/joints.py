@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["SWAY", "YAW", "JOINT_NAMES", "ActuatorMotion", "FreeJoint", "FoilInertia",
-           "CoupledSettings"]
+           "CoupledSettings", "joint_records"]
 
 FloatArray = NDArray[np.float64]
 SWAY, YAW = 0, 1
@@ -158,3 +158,40 @@ class CoupledSettings:
         """Indices (0 = sway, 1 = yaw) of the free coordinates."""
         return tuple(j for j, joint in enumerate(self.joints) if joint is not None)
 
+
+def joint_records(coupled: CoupledSettings, time: FloatArray, x: FloatArray, v: FloatArray,
+                  force_y: FloatArray, moment: FloatArray, residual: FloatArray
+                  ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, float]:
+    """What a coupled march's free joints did, from its record.
+
+    Parameters
+    ----------
+    coupled : CoupledSettings
+    time : ndarray, shape (n,)
+        t [s].
+    x, v : ndarray, shape (n, 2)
+        The joints' coordinates and rates (sway [m], [m/s]; yaw [rad], [rad/s]).
+    force_y, moment : ndarray, shape (n,)
+        The fluid's side force and moment the march used [N (/m), N m (/m)].
+    residual : ndarray, shape (n, number of free joints)
+        The joint equations' residuals, in the units of the loads.
+
+    Returns
+    -------
+    actuator_position, actuator_velocity, series_load, drive_load : ndarray, shape (2, n)
+        Of each joint (zero rows for a prescribed one).
+    relative_residual : float
+        The largest residual after the first step over the RMS of its joint's fluid load.
+    """
+    xa, va, series, drive = (np.zeros((2, time.size)) for _ in range(4))
+    rel = 0.0
+    for k, j in enumerate(coupled.free):
+        joint = coupled.joints[j]
+        assert joint is not None
+        xa[j], va[j] = joint.actuator_position(time), joint.actuator_velocity(time)
+        series[j] = joint.series_load(time, x[:, j])
+        drive[j] = joint.load(time, x[:, j], v[:, j])
+        fluid = force_y if j == SWAY else moment
+        rms = float(np.sqrt(np.mean(fluid**2))) or 1.0
+        rel = max(rel, float(np.max(residual[1:, k])) / rms)
+    return xa, va, series, drive, rel

@@ -45,6 +45,7 @@ from caudal.flow.coupled import (
     _inertial,
     _solve,
 )
+from caudal.flow.joints import joint_records
 from caudal.flow.kinematics import MotionState
 from caudal.flow.lattice.kernels import (
     _area_vector,
@@ -429,15 +430,6 @@ def _finish(mr: _March, iterations: IntArray) -> LatticeCoupledResult:
                      x[:, YAW].copy(), v[:, YAW].copy(), a[:, YAW].copy(), mr.force[:, 0].copy(),
                      mr.force[:, 1].copy(), mr.moment.copy(),
                      mr.impulse[:, 0] + 1j * mr.impulse[:, 1], mr.gamma)
-    xa, va, series, drive = (np.zeros((2, t.size)) for _ in range(4))
-    rel = 0.0
-    for k, j in enumerate(mr.free):
-        joint = mr.coupled.joints[j]
-        assert joint is not None
-        xa[j], va[j] = joint.actuator_position(t), joint.actuator_velocity(t)
-        series[j] = joint.series_load(t, x[:, j])
-        drive[j] = joint.load(t, x[:, j], v[:, j])
-        fluid = mr.force[:, 1] if j == SWAY else mr.moment
-        rms = float(np.sqrt(np.mean(fluid**2))) or 1.0
-        rel = max(rel, float(np.max(mr.res[1:, k])) / rms)
+    xa, va, series, drive, rel = joint_records(mr.coupled, t, x, v, mr.force[:, 1], mr.moment,
+                                               mr.res)
     return LatticeCoupledResult(run, drive, series, xa, va, iterations, rel)
